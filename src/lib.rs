@@ -1,0 +1,1 @@
+//! shockbed: shock waves driving gas through granular media.
