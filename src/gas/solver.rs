@@ -1,0 +1,816 @@
+//! The gas stepper: composes reconstruction, Riemann flux, porosity, sources and SSP-RK3.
+//!
+//! One right-hand-side evaluation walks the grid in blocks along the slowest axis (rayon
+//! splits the blocks; each cell's value is computed by the same operations whatever the
+//! thread count, so results do not depend on it). Inside a block, x-rows are processed in
+//! storage order; for every axis the face fluxes of a row are computed in one contiguous loop
+//! over x, reusing the upper faces of the previous row as the lower faces of the next.
+
+use super::boundary::Boundaries;
+use super::eos::IdealGas;
+use super::grid::{GHOST, Grid};
+use super::law::{ConservationLaw, Euler, Primitive};
+use super::porosity::Porosity;
+use super::recon::{FirstOrder, Reconstruction, Weno5, WenoZ};
+use super::riemann::{Hll, Hllc, RiemannSolver};
+use super::rk::{SSP_RK3, Stage};
+use super::sources::Sources;
+use super::state::{Fields, PrimitiveFields};
+use rayon::prelude::*;
+use std::ops::Range;
+use std::sync::Mutex;
+
+/// Fewest cells per axis: the WENO5 stencil spans five cells.
+pub const MIN_CELLS: usize = 5;
+
+/// A face value below this fraction of the smaller adjacent cell value is not trusted.
+const POSITIVITY_FRACTION: f64 = 0.5;
+
+/// Which reconstruction the stepper uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ReconstructionKind {
+    /// WENO5, Jiang-Shu weights.
+    Weno5,
+    /// WENO5, WENO-Z weights.
+    WenoZ,
+    /// Piecewise constant (first order).
+    FirstOrder,
+}
+
+/// Which Riemann solver the stepper uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RiemannKind {
+    /// HLL with Einfeldt's speeds.
+    Hll,
+    /// HLLC.
+    Hllc,
+}
+
+/// Numerical choices of a run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Numerics {
+    /// Reconstruction of the primitive variables.
+    pub reconstruction: ReconstructionKind,
+    /// Face flux.
+    pub riemann: RiemannKind,
+    /// Courant number in (0, 1].
+    pub cfl: f64,
+}
+
+/// Reference values (ρ0, c0, P0) that make the WENO regulariser meaningful in SI units.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Scales {
+    /// Reference density (kg/m³).
+    pub rho: f64,
+    /// Reference speed (m/s).
+    pub velocity: f64,
+    /// Reference pressure (Pa).
+    pub p: f64,
+}
+
+/// A step produced a non-physical state: where and when, and the state found there.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NonPhysical {
+    /// Time at the start of the failed step (s).
+    pub t: f64,
+    /// Interior multi-index of the first bad cell.
+    pub cell: Vec<usize>,
+    /// Its centre (m).
+    pub position: Vec<f64>,
+    /// Density found there (kg/m³).
+    pub rho: f64,
+    /// Velocity found there (m/s).
+    pub u: Vec<f64>,
+    /// Pressure found there (Pa).
+    pub p: f64,
+}
+
+impl std::fmt::Display for NonPhysical {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "non-physical gas state in cell {:?} at x = {:?} m: rho = {:e} kg/m3, u = {:?} m/s, p = {:e} Pa",
+            self.cell, self.position, self.rho, self.u, self.p
+        )
+    }
+}
+
+/// Totals over the interior: mass (kg), momentum (kg m/s), energy (J), per unit span in 1D/2D.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Totals<const D: usize> {
+    /// Σ ερ V.
+    pub mass: f64,
+    /// Σ ερu V.
+    pub momentum: [f64; D],
+    /// Σ ερE V.
+    pub energy: f64,
+}
+
+/// What one sweep writes into its target.
+#[derive(Debug, Clone, Copy)]
+enum Update {
+    /// `target = L(U)`.
+    Rhs,
+    /// An SSP-RK3 stage: `target = a base + b (src + Δt L(src))`.
+    Stage { stage: Stage, dt: f64 },
+}
+
+/// Per-worker buffers, reused across stages so the time loop does not allocate.
+struct Scratch<const D: usize> {
+    faces: Fields<D>,
+    upper: Fields<D>,
+    rhs: Fields<D>,
+    carry: Vec<Vec<Fields<D>>>,
+}
+
+impl<const D: usize> Scratch<D> {
+    fn new(grid: &Grid<D>, len: usize) -> Self {
+        let carry = (1..D)
+            .map(|a| {
+                let slots: usize = grid.cells[1..a].iter().product();
+                (0..slots).map(|_| Fields::zeros(len)).collect()
+            })
+            .collect();
+        Self {
+            faces: Fields::zeros(len + 1),
+            upper: Fields::zeros(len),
+            rhs: Fields::zeros(len),
+            carry,
+        }
+    }
+}
+
+/// Raw component pointers of a field set that blocks write disjointly.
+#[derive(Clone, Copy)]
+struct SharedMut<const D: usize> {
+    ptrs: [*mut f64; 2],
+    momentum: [*mut f64; D],
+}
+
+// SAFETY: the pointers are only dereferenced through `rows`, whose callers write disjoint
+// cell ranges (each x-row belongs to exactly one block) while the owner is mutably borrowed.
+unsafe impl<const D: usize> Send for SharedMut<D> {}
+unsafe impl<const D: usize> Sync for SharedMut<D> {}
+
+impl<const D: usize> SharedMut<D> {
+    fn new(first: &mut [f64], momentum: &mut [Vec<f64>; D], last: &mut [f64]) -> Self {
+        Self {
+            ptrs: [first.as_mut_ptr(), last.as_mut_ptr()],
+            momentum: std::array::from_fn(|k| momentum[k].as_mut_ptr()),
+        }
+    }
+
+    /// The components' cells `start..start+len`, in the order first, momentum, last.
+    ///
+    /// # Safety
+    /// No other live reference may cover these cells, and the range must be in bounds.
+    unsafe fn rows(&self, start: usize, len: usize) -> impl DoubleEndedIterator<Item = &mut [f64]> {
+        let one = move |p: *mut f64| unsafe { std::slice::from_raw_parts_mut(p.add(start), len) };
+        std::iter::once(one(self.ptrs[0]))
+            .chain(self.momentum.iter().map(move |&p| one(p)))
+            .chain(std::iter::once(one(self.ptrs[1])))
+    }
+}
+
+/// Everything a sweep reads.
+struct Ctx<'a, const D: usize> {
+    grid: &'a Grid<D>,
+    law: &'a Euler,
+    prim: &'a PrimitiveFields<D>,
+    porosity: &'a Porosity<D>,
+    sources: Option<&'a Sources<D>>,
+    regulariser: [f64; 3],
+    base: &'a Fields<D>,
+    src: &'a Fields<D>,
+    troubled: &'a [u8],
+}
+
+/// The compressible volume-averaged gas on a `D`-dimensional grid (SPEC §3.1).
+pub struct Solver<const D: usize> {
+    grid: Grid<D>,
+    law: Euler,
+    numerics: Numerics,
+    boundaries: Boundaries<D>,
+    porosity: Porosity<D>,
+    sources: Option<Sources<D>>,
+    state: Fields<D>,
+    stage: Fields<D>,
+    spare: Fields<D>,
+    prim: PrimitiveFields<D>,
+    troubled: Vec<u8>,
+    regulariser: [f64; 3],
+    blocks: Vec<Range<usize>>,
+    block_len: usize,
+    pool: Mutex<Vec<Scratch<D>>>,
+    t: f64,
+    steps: u64,
+}
+
+/// Interior x-row numbers and x-range of a block along the slowest axis.
+fn block_rows<const D: usize>(
+    grid: &Grid<D>,
+    block: &Range<usize>,
+) -> (Range<usize>, usize, usize) {
+    if D == 1 {
+        (0..1, block.start, block.len())
+    } else {
+        let slab: usize = grid.cells[1..D - 1].iter().product();
+        (block.start * slab..block.end * slab, 0, grid.cells[0])
+    }
+}
+
+/// Face fluxes `ε_face F(W_L, W_R)` of `count` faces along `axis`; face `f` lies between
+/// stored cells `first_left + f` and `first_left + f + s`.
+#[inline(always)]
+#[allow(clippy::needless_range_loop)]
+fn face_fluxes<const D: usize, R: Reconstruction, S: RiemannSolver<D>>(
+    ctx: &Ctx<'_, D>,
+    first_left: usize,
+    s: usize,
+    axis: usize,
+    count: usize,
+    out: &mut Fields<D>,
+) {
+    fn window(v: &[f64], lo: usize, s: usize, count: usize) -> [&[f64]; 6] {
+        let mut st: [&[f64]; 6] = [&[]; 6];
+        for (m, slot) in st.iter_mut().enumerate() {
+            *slot = &v[lo + m * s..][..count];
+        }
+        st
+    }
+    let lo = first_left - 2 * s;
+    let stencil = |v| window(v, lo, s, count);
+    let rho = stencil(&ctx.prim.rho);
+    let p = stencil(&ctx.prim.p);
+    let u: [[&[f64]; 6]; D] = std::array::from_fn(|k| stencil(&ctx.prim.u[k]));
+    let eps_l = &ctx.porosity.eps[first_left..][..count];
+    let eps_r = &ctx.porosity.eps[first_left + s..][..count];
+    let troubled_l = &ctx.troubled[first_left..][..count];
+    let troubled_r = &ctx.troubled[first_left + s..][..count];
+    let [reg_rho, reg_u, reg_p] = ctx.regulariser;
+    let out_mass = &mut out.mass[..count];
+    let out_energy = &mut out.energy[..count];
+    let out_momentum: [&mut [f64]; D] = out.momentum.each_mut().map(|v| &mut v[..count]);
+    let at = |v: &[&[f64]; 6], f: usize| -> [f64; 6] { std::array::from_fn(|m| v[m][f]) };
+    for f in 0..count {
+        let (rl, rr) = R::faces(at(&rho, f), reg_rho);
+        let (pl, pr) = R::faces(at(&p, f), reg_p);
+        let uf: [(f64, f64); D] = std::array::from_fn(|k| R::faces(at(&u[k], f), reg_u));
+        // Positivity: a side whose reconstructed density or pressure falls below half the
+        // smaller of the two adjacent cell values (it is then at risk of turning negative in
+        // the update) falls back to its cell average, i.e. first order at that face; so do
+        // both sides of a face next to a troubled cell (one whose update went non-physical).
+        let rho_floor = POSITIVITY_FRACTION * rho[2][f].min(rho[3][f]);
+        let p_floor = POSITIVITY_FRACTION * p[2][f].min(p[3][f]);
+        let smooth = (troubled_l[f] | troubled_r[f]) == 0;
+        let left_ok = smooth && rl > rho_floor && pl > p_floor;
+        let right_ok = smooth && rr > rho_floor && pr > p_floor;
+        let wl = Primitive {
+            rho: if left_ok { rl } else { rho[2][f] },
+            u: std::array::from_fn(|k| if left_ok { uf[k].0 } else { u[k][2][f] }),
+            p: if left_ok { pl } else { p[2][f] },
+        };
+        let wr = Primitive {
+            rho: if right_ok { rr } else { rho[3][f] },
+            u: std::array::from_fn(|k| if right_ok { uf[k].1 } else { u[k][3][f] }),
+            p: if right_ok { pr } else { p[3][f] },
+        };
+        let flux = S::flux(ctx.law, &wl, &wr, axis) * (0.5 * (eps_l[f] + eps_r[f]));
+        out_mass[f] = flux.mass;
+        for k in 0..D {
+            out_momentum[k][f] = flux.momentum[k];
+        }
+        out_energy[f] = flux.energy;
+    }
+}
+
+/// Right-hand side of one block's rows, applied to `target` as `update` says.
+fn sweep_block<const D: usize, R: Reconstruction, S: RiemannSolver<D>>(
+    ctx: &Ctx<'_, D>,
+    block: &Range<usize>,
+    scratch: &mut Scratch<D>,
+    target: &SharedMut<D>,
+    update: Update,
+) {
+    let grid = ctx.grid;
+    let (rows, x0, len) = block_rows(grid, block);
+    for r in rows {
+        let idx = grid.row_multi_index(r);
+        let start = grid.row_start(r) + x0;
+        face_fluxes::<D, R, S>(ctx, start - 1, 1, 0, len + 1, &mut scratch.faces);
+        let inv = 1.0 / grid.dx[0];
+        for (rhs, faces) in scratch.rhs.components_mut().zip(scratch.faces.components()) {
+            for (o, w) in rhs[..len].iter_mut().zip(faces[..len + 1].windows(2)) {
+                *o = -(w[1] - w[0]) * inv;
+            }
+        }
+        for a in 1..D {
+            let sa = grid.stride[a];
+            let mut slot = 0;
+            let mut width = 1;
+            for k in 1..a {
+                slot += idx[k] * width;
+                width *= grid.cells[k];
+            }
+            let sweep_start = if a == D - 1 { block.start } else { 0 };
+            let carry = &mut scratch.carry[a - 1][slot];
+            if idx[a] == sweep_start {
+                face_fluxes::<D, R, S>(ctx, start - sa, sa, a, len, carry);
+            }
+            face_fluxes::<D, R, S>(ctx, start, sa, a, len, &mut scratch.upper);
+            let inv = 1.0 / grid.dx[a];
+            for ((rhs, up), lo) in scratch
+                .rhs
+                .components_mut()
+                .zip(scratch.upper.components())
+                .zip(carry.components())
+            {
+                for ((o, u), l) in rhs[..len].iter_mut().zip(&up[..len]).zip(&lo[..len]) {
+                    *o -= (u - l) * inv;
+                }
+            }
+            std::mem::swap(&mut scratch.upper, carry);
+        }
+        // Nozzling (SPEC §3.1): momentum p ∇ε with the same face values as the fluxes.
+        let p = &ctx.prim.p[start..][..len];
+        for k in 0..D {
+            let grad = &ctx.porosity.gradient[k][start..][..len];
+            for ((o, p), g) in scratch.rhs.momentum[k][..len].iter_mut().zip(p).zip(grad) {
+                *o += p * g;
+            }
+        }
+        if let Some(src) = ctx.sources {
+            for k in 0..D {
+                let grad = &ctx.porosity.gradient[k][start..][..len];
+                let up = &src.particle_velocity[k][start..][..len];
+                let sm = &src.momentum[k][start..][..len];
+                for (f, o) in scratch.rhs.momentum[k][..len].iter_mut().enumerate() {
+                    *o += sm[f];
+                }
+                for (f, o) in scratch.rhs.energy[..len].iter_mut().enumerate() {
+                    *o += p[f] * up[f] * grad[f];
+                }
+            }
+            let se = &src.energy[start..][..len];
+            for (o, s) in scratch.rhs.energy[..len].iter_mut().zip(se) {
+                *o += s;
+            }
+        }
+        // SAFETY: row `r` of this block is written by this block only.
+        let rows = unsafe { target.rows(start, len) };
+        let inputs = ctx.base.components().zip(ctx.src.components());
+        for ((t, (b, u)), l) in rows.zip(inputs).zip(scratch.rhs.components()) {
+            let l = &l[..len];
+            match update {
+                Update::Rhs => t.copy_from_slice(l),
+                Update::Stage { stage, dt } => {
+                    let b = &b[start..][..len];
+                    let u = &u[start..][..len];
+                    for (((t, b), u), l) in t.iter_mut().zip(b).zip(u).zip(l) {
+                        *t = stage.a * b + stage.b * (u + dt * l);
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Whether a density and pressure are positive and finite.
+#[inline(always)]
+fn physical(rho: f64, p: f64) -> bool {
+    rho > 0.0 && rho < f64::INFINITY && p > 0.0 && p < f64::INFINITY
+}
+
+/// Redos of a stage with first-order faces around troubled cells before a step gives up.
+pub const MAX_RETRIES: usize = 4;
+
+/// One sweep over all blocks into `target`.
+fn run_sweep<const D: usize>(
+    ctx: &Ctx<'_, D>,
+    numerics: &Numerics,
+    blocks: &[Range<usize>],
+    block_len: usize,
+    pool: &Mutex<Vec<Scratch<D>>>,
+    target: &mut Fields<D>,
+    update: Update,
+) {
+    let sweep = sweep_for::<D>(numerics);
+    let target = SharedMut::new(&mut target.mass, &mut target.momentum, &mut target.energy);
+    blocks.par_iter().for_each(|block| {
+        let popped = pool.lock().unwrap_or_else(|e| e.into_inner()).pop();
+        let mut scratch = popped.unwrap_or_else(|| Scratch::new(ctx.grid, block_len));
+        sweep(ctx, block, &mut scratch, &target, update);
+        pool.lock().unwrap_or_else(|e| e.into_inner()).push(scratch);
+    });
+}
+
+/// The sweep, instantiated for the chosen schemes.
+type SweepFn<const D: usize> =
+    fn(&Ctx<'_, D>, &Range<usize>, &mut Scratch<D>, &SharedMut<D>, Update);
+
+fn sweep_for<const D: usize>(numerics: &Numerics) -> SweepFn<D> {
+    use ReconstructionKind as Rk;
+    use RiemannKind as Rs;
+    match (numerics.reconstruction, numerics.riemann) {
+        (Rk::Weno5, Rs::Hll) => sweep_block::<D, Weno5, Hll>,
+        (Rk::Weno5, Rs::Hllc) => sweep_block::<D, Weno5, Hllc>,
+        (Rk::WenoZ, Rs::Hll) => sweep_block::<D, WenoZ, Hll>,
+        (Rk::WenoZ, Rs::Hllc) => sweep_block::<D, WenoZ, Hllc>,
+        (Rk::FirstOrder, Rs::Hll) => sweep_block::<D, FirstOrder, Hll>,
+        (Rk::FirstOrder, Rs::Hllc) => sweep_block::<D, FirstOrder, Hllc>,
+    }
+}
+
+impl<const D: usize> Solver<D> {
+    /// A solver with the gas in state `initial(x)` at every cell centre x; an error if that
+    /// state is not physical somewhere.
+    ///
+    /// The grid must have at least [`MIN_CELLS`] cells per axis (the case layer checks this).
+    pub fn new(
+        grid: Grid<D>,
+        gas: IdealGas,
+        numerics: Numerics,
+        boundaries: Boundaries<D>,
+        porosity: Porosity<D>,
+        scales: Scales,
+        initial: impl Fn([f64; D]) -> Primitive<D>,
+    ) -> Result<Self, NonPhysical> {
+        let law = Euler { gas };
+        let len = grid.padded_len();
+        let mut state = Fields::zeros(len);
+        for (r, start) in grid.row_starts().enumerate() {
+            let idx = grid.row_multi_index(r);
+            for i in 0..grid.cells[0] {
+                let x = std::array::from_fn(|k| grid.centre(k, if k == 0 { i } else { idx[k] }));
+                let q = law.conserved(&initial(x));
+                let c = start + i;
+                let eps = porosity.eps[c];
+                state.mass[c] = eps * q.mass;
+                for k in 0..D {
+                    state.momentum[k][c] = eps * q.momentum[k];
+                }
+                state.energy[c] = eps * q.energy;
+            }
+        }
+        let (blocks, block_len) = Self::blocks(&grid);
+        let regulariser = [
+            scales.rho * scales.rho,
+            scales.velocity * scales.velocity,
+            scales.p * scales.p,
+        ]
+        .map(|s| super::recon::weno5::EPS_JIANG_SHU * s);
+        let mut solver = Self {
+            stage: state.clone(),
+            spare: state.clone(),
+            prim: PrimitiveFields::zeros(len),
+            troubled: vec![0; len],
+            grid,
+            law,
+            numerics,
+            boundaries,
+            porosity,
+            sources: None,
+            state,
+            regulariser,
+            blocks,
+            block_len,
+            pool: Mutex::new(Vec::new()),
+            t: 0.0,
+            steps: 0,
+        };
+        solver.refresh_primitives()?;
+        Ok(solver)
+    }
+
+    /// Blocks along the slowest axis: about 16k cells each, at least 8 slabs in 2D/3D.
+    fn blocks(grid: &Grid<D>) -> (Vec<Range<usize>>, usize) {
+        let n = grid.cells[D - 1];
+        let slab: usize = grid.cells[..D - 1].iter().product();
+        let size = if D == 1 {
+            4096
+        } else {
+            16384usize.div_ceil(slab).max(8)
+        }
+        .min(n);
+        let blocks = (0..n.div_ceil(size))
+            .map(|b| b * size..((b + 1) * size).min(n))
+            .collect();
+        let len = if D == 1 { size } else { grid.cells[0] };
+        (blocks, len)
+    }
+
+    /// The grid.
+    pub fn grid(&self) -> &Grid<D> {
+        &self.grid
+    }
+
+    /// The equation of state.
+    pub fn gas(&self) -> &IdealGas {
+        &self.law.gas
+    }
+
+    /// The numerics.
+    pub fn numerics(&self) -> &Numerics {
+        &self.numerics
+    }
+
+    /// Time (s).
+    pub fn time(&self) -> f64 {
+        self.t
+    }
+
+    /// Steps taken.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// Conserved variables (ερ, ερu, ερE) of every stored cell.
+    pub fn conserved(&self) -> &Fields<D> {
+        &self.state
+    }
+
+    /// Pure-gas primitives of every stored cell, consistent with [`Solver::conserved`].
+    pub fn primitives(&self) -> &PrimitiveFields<D> {
+        &self.prim
+    }
+
+    /// The porosity field.
+    pub fn porosity(&self) -> &Porosity<D> {
+        &self.porosity
+    }
+
+    /// Replaces the porosity (interior of a stored-cell array), keeping (ερ, ερu, ερE) so gas
+    /// mass stays exactly conserved; primitives are recomputed (SPEC §3.1).
+    pub fn set_porosity(&mut self, eps: Vec<f64>) -> Result<(), NonPhysical> {
+        self.porosity = Porosity::from_cells(&self.grid, &self.boundaries, eps);
+        self.refresh_primitives()
+    }
+
+    /// The interphase sources, created (zero) on first use; they act in every later stage.
+    pub fn sources_mut(&mut self) -> &mut Sources<D> {
+        let len = self.grid.padded_len();
+        self.sources.get_or_insert_with(|| Sources::zeros(len))
+    }
+
+    /// Recomputes primitives and ghosts from the conserved state.
+    fn refresh_primitives(&mut self) -> Result<(), NonPhysical> {
+        let bad = Self::primitives_from(
+            &self.grid,
+            &self.law,
+            &self.porosity,
+            &self.blocks,
+            &self.state,
+            &mut self.prim,
+        );
+        self.boundaries.fill_primitive(&self.grid, &mut self.prim);
+        match bad {
+            Some(c) => Err(self.non_physical(c, &self.state)),
+            None => Ok(()),
+        }
+    }
+
+    /// Primitive recovery in the interior; returns the first cell (storage order) that is not
+    /// physical.
+    fn primitives_from(
+        grid: &Grid<D>,
+        law: &Euler,
+        porosity: &Porosity<D>,
+        blocks: &[Range<usize>],
+        q: &Fields<D>,
+        prim: &mut PrimitiveFields<D>,
+    ) -> Option<usize> {
+        let target = SharedMut::new(&mut prim.rho, &mut prim.u, &mut prim.p);
+        let gm1 = law.gas.gamma - 1.0;
+        blocks
+            .par_iter()
+            .filter_map(|block| {
+                let (rows, x0, len) = block_rows(grid, block);
+                let mut first_bad = None;
+                for r in rows {
+                    let start = grid.row_start(r) + x0;
+                    // SAFETY: each row belongs to one block.
+                    let mut out = unsafe { target.rows(start, len) };
+                    let (Some(rho), Some(p)) = (out.next(), out.next_back()) else {
+                        unreachable!("primitive fields have density and pressure")
+                    };
+                    let mut u: [&mut [f64]; D] = std::array::from_fn(|_| &mut [][..]);
+                    for (slot, v) in u.iter_mut().zip(out) {
+                        *slot = v;
+                    }
+                    let eps = &porosity.eps[start..][..len];
+                    let mass = &q.mass[start..][..len];
+                    let energy = &q.energy[start..][..len];
+                    let mut row_bad = false;
+                    for f in 0..len {
+                        let r = mass[f] / eps[f];
+                        let mut kinetic = 0.0;
+                        for k in 0..D {
+                            let v = q.momentum[k][start + f] / mass[f];
+                            u[k][f] = v;
+                            kinetic += 0.5 * v * v;
+                        }
+                        let pf = gm1 * (energy[f] / eps[f] - r * kinetic);
+                        rho[f] = r;
+                        p[f] = pf;
+                        row_bad |= !physical(r, pf);
+                    }
+                    if row_bad && first_bad.is_none() {
+                        first_bad = (0..len)
+                            .find(|&f| !physical(rho[f], p[f]))
+                            .map(|f| start + f);
+                    }
+                }
+                first_bad
+            })
+            .min()
+    }
+
+    fn non_physical(&self, c: usize, q: &Fields<D>) -> NonPhysical {
+        let mut rest = c;
+        let cell: Vec<usize> = (0..D)
+            .map(|k| {
+                let i = rest % self.grid.padded[k];
+                rest /= self.grid.padded[k];
+                i - GHOST
+            })
+            .collect();
+        let position = (0..D).map(|k| self.grid.centre(k, cell[k])).collect();
+        let eps = self.porosity.eps[c];
+        let rho = q.mass[c] / eps;
+        let u: Vec<f64> = (0..D).map(|k| q.momentum[k][c] / q.mass[c]).collect();
+        let kinetic = 0.5 * u.iter().map(|v| v * v).sum::<f64>();
+        NonPhysical {
+            t: self.t,
+            cell,
+            position,
+            rho,
+            p: self.law.gas.pressure(rho, kinetic, q.energy[c] / eps),
+            u,
+        }
+    }
+
+    /// The CFL time step `cfl / max_c Σ_k (|u_k| + c) / Δx_k`.
+    pub fn stable_dt(&self) -> f64 {
+        let grid = &self.grid;
+        let prim = &self.prim;
+        let gas = &self.law.gas;
+        let inv_dx = grid.dx.map(|d| 1.0 / d);
+        let max_rate = self
+            .blocks
+            .par_iter()
+            .map(|block| {
+                let (rows, x0, len) = block_rows(grid, block);
+                let mut m = 0.0f64;
+                for r in rows {
+                    let start = grid.row_start(r) + x0;
+                    for c in start..start + len {
+                        let sound = gas.sound_speed(prim.rho[c], prim.p[c]);
+                        let mut rate = 0.0;
+                        for k in 0..D {
+                            rate += (prim.u[k][c].abs() + sound) * inv_dx[k];
+                        }
+                        m = m.max(rate);
+                    }
+                }
+                m
+            })
+            .reduce(|| 0.0, f64::max);
+        self.numerics.cfl / max_rate
+    }
+
+    /// The right-hand side `L(U)` of the current state into `out` (stored-cell arrays; ghosts
+    /// untouched). For benchmarks and tests; stepping does not use it.
+    pub fn rhs(&mut self, out: &mut Fields<D>) {
+        let ctx = Ctx {
+            grid: &self.grid,
+            law: &self.law,
+            prim: &self.prim,
+            porosity: &self.porosity,
+            sources: self.sources.as_ref(),
+            regulariser: self.regulariser,
+            base: &self.state,
+            src: &self.state,
+            troubled: &self.troubled,
+        };
+        run_sweep(
+            &ctx,
+            &self.numerics,
+            &self.blocks,
+            self.block_len,
+            &self.pool,
+            out,
+            Update::Rhs,
+        );
+    }
+
+    /// One SSP-RK3 step of length `dt`.
+    ///
+    /// A stage that leaves a cell non-physical is redone with first-order faces around the
+    /// troubled cells (up to [`MAX_RETRIES`] times); if that does not help, the state stays at
+    /// the start of the step and the error says where.
+    pub fn step(&mut self, dt: f64) -> Result<(), NonPhysical> {
+        for (k, stage) in SSP_RK3.iter().enumerate() {
+            let update = Update::Stage { stage: *stage, dt };
+            let mut retries = 0;
+            loop {
+                let (src, target) = match k {
+                    0 => (&self.state, &mut self.stage),
+                    1 => (&self.stage, &mut self.spare),
+                    _ => (&self.spare, &mut self.stage),
+                };
+                let ctx = Ctx {
+                    grid: &self.grid,
+                    law: &self.law,
+                    prim: &self.prim,
+                    porosity: &self.porosity,
+                    sources: self.sources.as_ref(),
+                    regulariser: self.regulariser,
+                    base: &self.state,
+                    src,
+                    troubled: &self.troubled,
+                };
+                run_sweep(
+                    &ctx,
+                    &self.numerics,
+                    &self.blocks,
+                    self.block_len,
+                    &self.pool,
+                    target,
+                    update,
+                );
+                let target: &Fields<D> = target;
+                let bad = Self::primitives_from(
+                    &self.grid,
+                    &self.law,
+                    &self.porosity,
+                    &self.blocks,
+                    target,
+                    &mut self.prim,
+                );
+                let Some(first) = bad else { break };
+                if retries == MAX_RETRIES {
+                    let failed = if k == 1 { &self.spare } else { &self.stage };
+                    let err = self.non_physical(first, failed);
+                    self.troubled.iter_mut().for_each(|t| *t = 0);
+                    self.refresh_primitives()?;
+                    return Err(err);
+                }
+                retries += 1;
+                for c in self.grid.interior_indices() {
+                    if !physical(self.prim.rho[c], self.prim.p[c]) {
+                        self.troubled[c] = 1;
+                    }
+                }
+                // Back to the primitives of the stage's source for the retry.
+                Self::primitives_from(
+                    &self.grid,
+                    &self.law,
+                    &self.porosity,
+                    &self.blocks,
+                    src,
+                    &mut self.prim,
+                );
+                self.boundaries.fill_primitive(&self.grid, &mut self.prim);
+            }
+            if retries > 0 {
+                self.troubled.iter_mut().for_each(|t| *t = 0);
+            }
+            self.boundaries.fill_primitive(&self.grid, &mut self.prim);
+        }
+        std::mem::swap(&mut self.state, &mut self.stage);
+        self.t += dt;
+        self.steps += 1;
+        Ok(())
+    }
+
+    /// Totals of mass, momentum and energy over the interior (in storage order, so the sum
+    /// does not depend on the thread count).
+    pub fn totals(&self) -> Totals<D> {
+        let v = self.grid.cell_volume();
+        let mut t = Totals {
+            mass: 0.0,
+            momentum: [0.0; D],
+            energy: 0.0,
+        };
+        for c in self.grid.interior_indices() {
+            t.mass += self.state.mass[c];
+            for k in 0..D {
+                t.momentum[k] += self.state.momentum[k][c];
+            }
+            t.energy += self.state.energy[c];
+        }
+        t.mass *= v;
+        t.momentum = t.momentum.map(|m| m * v);
+        t.energy *= v;
+        t
+    }
+
+    /// Primitive state of a stored cell.
+    pub fn primitive_at(&self, c: usize) -> Primitive<D> {
+        Primitive {
+            rho: self.prim.rho[c],
+            u: std::array::from_fn(|k| self.prim.u[k][c]),
+            p: self.prim.p[c],
+        }
+    }
+}
