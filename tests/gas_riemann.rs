@@ -1,119 +1,95 @@
-//! Riemann problems against Toro's exact solver: Sod and Toro's tests 1-5, stored L1 errors.
+//! Riemann problems against Toro's exact solver: Sod and Toro's tests 1-5 at N = 400, L1
+//! errors per variable stored with explicit tolerances (measured value × ~1.15 unless the
+//! issue names a bound), WENO5 (Jiang-Shu) + HLL, CFL 0.5.
 
+mod gas_common;
+use gas_common::*;
 use shockbed::gas::*;
 
-struct Problem {
-    left: Slab,
-    right: Slab,
-    x0: f64,
-    t_end: f64,
-}
-
-fn toro(n: usize) -> Problem {
-    let s = |rho, u, p| Slab { rho, u, p };
-    match n {
-        0 => Problem {
-            left: s(1.0, 0.0, 1.0),
-            right: s(0.125, 0.0, 0.1),
-            x0: 0.5,
-            t_end: 0.2,
-        },
-        1 => Problem {
-            left: s(1.0, 0.75, 1.0),
-            right: s(0.125, 0.0, 0.1),
-            x0: 0.3,
-            t_end: 0.2,
-        },
-        2 => Problem {
-            left: s(1.0, -2.0, 0.4),
-            right: s(1.0, 2.0, 0.4),
-            x0: 0.5,
-            t_end: 0.15,
-        },
-        3 => Problem {
-            left: s(1.0, 0.0, 1000.0),
-            right: s(1.0, 0.0, 0.01),
-            x0: 0.5,
-            t_end: 0.012,
-        },
-        4 => Problem {
-            left: s(5.99924, 19.5975, 460.894),
-            right: s(5.99242, -6.19633, 46.0950),
-            x0: 0.4,
-            t_end: 0.035,
-        },
-        5 => Problem {
-            left: s(1.0, -19.59745, 1000.0),
-            right: s(1.0, -19.59745, 0.01),
-            x0: 0.8,
-            t_end: 0.012,
-        },
-        _ => unreachable!(),
+fn check(n: usize, numerics: Numerics, bound: [f64; 3]) {
+    let (err, min_rho, min_p) = riemann_l1(n, 400, numerics);
+    for (k, name) in ["rho", "u", "p"].iter().enumerate() {
+        assert!(
+            err[k] <= bound[k],
+            "test {n} {name}: L1 {:e} > {:e}",
+            err[k],
+            bound[k]
+        );
     }
-}
-
-/// L1 errors (ρ, u, p) at t_end, Σ |q − q_exact(x_c)| Δx over [0, 1].
-fn l1(
-    problem: &Problem,
-    cells: usize,
-    reconstruction: ReconstructionKind,
-    riemann: RiemannKind,
-) -> [f64; 3] {
-    let gas = IdealGas { gamma: 1.4, r: 1.0 };
-    let grid = Grid::new([cells], [0.0], [1.0]);
-    let b = Boundaries::all(Boundary::Transmissive);
-    let porosity = Porosity::new(&grid, &b, |_| 1.0);
-    let init = Initial::Riemann {
-        left: problem.left,
-        right: problem.right,
-        position: problem.x0,
-    };
-    let scales = Scales {
-        rho: 1.0,
-        velocity: 1.0,
-        p: problem.left.p.max(problem.right.p),
-    };
-    let numerics = Numerics {
-        reconstruction,
-        riemann,
-        cfl: 0.5,
-    };
-    let mut solver = Solver::new(grid.clone(), gas, numerics, b, porosity, scales, |x| {
-        init.at(x[0]).primitive()
-    })
-    .unwrap();
-    while solver.time() < problem.t_end {
-        let dt = solver.stable_dt().min(problem.t_end - solver.time());
-        solver.step(dt).unwrap();
-    }
-    let exact = ExactRiemann::new(
-        problem.left.primitive(),
-        problem.right.primitive(),
-        gas.gamma,
+    assert!(
+        min_rho > 0.0 && min_p > 0.0,
+        "test {n}: min rho {min_rho}, min p {min_p}"
     );
-    let w = solver.primitives();
-    let mut err = [0.0; 3];
-    for i in 0..cells {
-        let c = grid.index([i as isize]);
-        let e = exact.sample((grid.centre(0, i) - problem.x0) / problem.t_end);
-        err[0] += (w.rho[c] - e.rho).abs() * grid.dx[0];
-        err[1] += (w.u[0][c] - e.u[0]).abs() * grid.dx[0];
-        err[2] += (w.p[c] - e.p).abs() * grid.dx[0];
-    }
-    err
 }
 
 #[test]
-fn print_all() {
-    for n in 0..6 {
-        for (r, s) in [
-            (ReconstructionKind::FirstOrder, RiemannKind::Hll),
-            (ReconstructionKind::WenoZ, RiemannKind::Hll),
-            (ReconstructionKind::Weno5, RiemannKind::Hll),
-            (ReconstructionKind::Weno5, RiemannKind::Hllc),
-        ] {
-            let e = l1(&toro(n), 400, r, s);
-            println!("toro {n} {r:?} {s:?}: {e:?}");
-        }
-    }
+fn sod_weno5_hll_meets_the_issue_bound() {
+    // measured 1.343e-3, 2.577e-3, 9.48e-4; PyClaw's WENO5 1.4e-3; issue bound on ρ 2.5e-3.
+    check(0, weno_hll(0.5), [1.55e-3, 2.95e-3, 1.09e-3]);
+}
+
+#[test]
+fn sod_first_order_is_much_worse_than_weno5() {
+    // measured 8.80e-3 (PyClaw's first order 7.6e-3): a fifth of that is the WENO5 error.
+    let (first, _, _) = riemann_l1(
+        0,
+        400,
+        numerics(ReconstructionKind::FirstOrder, RiemannKind::Hll, 0.5),
+    );
+    assert!((first[0] - 8.80e-3).abs() < 0.5e-3, "{first:?}");
+    let (weno, _, _) = riemann_l1(0, 400, weno_hll(0.5));
+    assert!(weno[0] < 0.2 * first[0], "{weno:?} vs {first:?}");
+}
+
+#[test]
+fn sod_hllc_and_wenoz_are_at_least_as_good() {
+    let hllc = riemann_l1(
+        0,
+        400,
+        numerics(ReconstructionKind::Weno5, RiemannKind::Hllc, 0.5),
+    )
+    .0;
+    assert!(hllc[0] <= 1.32e-3 * 1.05, "{hllc:?}"); // measured 1.308e-3
+    let z = riemann_l1(
+        0,
+        400,
+        numerics(ReconstructionKind::WenoZ, RiemannKind::Hll, 0.5),
+    )
+    .0;
+    assert!(z[0] <= 1.18e-3 * 1.05, "{z:?}"); // measured 1.179e-3
+}
+
+#[test]
+fn toro_1_modified_sod_with_sonic_rarefaction() {
+    check(1, weno_hll(0.5), [1.81e-3, 3.76e-3, 1.15e-3]); // measured 1.571e-3, 3.266e-3, 9.95e-4
+}
+
+#[test]
+fn toro_2_the_123_problem_stays_positive() {
+    check(2, weno_hll(0.5), [2.32e-3, 1.59e-2, 1.0e-3]); // measured 2.013e-3, 1.378e-2, 8.68e-4
+}
+
+#[test]
+fn toro_3_left_blast_wave_meets_the_issue_bound() {
+    // measured 3.25e-2, 9.77e-2, 1.946; issue bounds ρ ≤ 0.06, p ≤ 4.
+    check(3, weno_hll(0.5), [0.06, 0.113, 4.0]);
+}
+
+#[test]
+fn toro_4_shock_collision() {
+    check(4, weno_hll(0.5), [0.141, 3.62e-2, 5.39]); // measured 0.1220, 3.14e-2, 4.68
+}
+
+#[test]
+fn toro_5_stationary_contact_in_a_fast_stream() {
+    // Needs the troubled-cell fallback: without it Jiang-Shu WENO5 drives p < 0 at t = 4.4e-4.
+    check(5, weno_hll(0.5), [3.37e-2, 0.16, 3.73]); // measured 2.92e-2, 0.139, 3.24
+}
+
+#[test]
+fn errors_fall_with_resolution_on_sod() {
+    let coarse = riemann_l1(0, 100, weno_hll(0.5)).0;
+    let fine = riemann_l1(0, 400, weno_hll(0.5)).0;
+    // discontinuities limit the rate to about 1 (contacts 1/2 to 5/6).
+    assert!(fine[0] < 0.4 * coarse[0], "{coarse:?} -> {fine:?}");
 }
