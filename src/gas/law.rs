@@ -141,13 +141,14 @@ impl<const D: usize> ConservationLaw<D> for Euler {
     #[inline(always)]
     fn wave_speed_bounds(&self, wl: &Primitive<D>, wr: &Primitive<D>, axis: usize) -> (f64, f64) {
         let g = self.gas.gamma;
-        let cl = self.gas.sound_speed(wl.rho, wl.p);
-        let cr = self.gas.sound_speed(wr.rho, wr.p);
+        let (inv_l, inv_r) = (1.0 / wl.rho, 1.0 / wr.rho);
+        let cl = (g * wl.p * inv_l).sqrt();
+        let cr = (g * wr.p * inv_r).sqrt();
         let sl = wl.rho.sqrt();
         let sr = wr.rho.sqrt();
         let wsum = 1.0 / (sl + sr);
-        let hl = (self.gas.total_energy(wl.rho, Self::kinetic(wl), wl.p) + wl.p) / wl.rho;
-        let hr = (self.gas.total_energy(wr.rho, Self::kinetic(wr), wr.p) + wr.p) / wr.rho;
+        let hl = (self.gas.total_energy(wl.rho, Self::kinetic(wl), wl.p) + wl.p) * inv_l;
+        let hr = (self.gas.total_energy(wr.rho, Self::kinetic(wr), wr.p) + wr.p) * inv_r;
         let mut roe_kinetic = 0.0;
         let mut roe_un = 0.0;
         for k in 0..D {

@@ -120,7 +120,16 @@ struct Scratch<const D: usize> {
     faces: Fields<D>,
     upper: Fields<D>,
     rhs: Fields<D>,
-    carry: Vec<Vec<Fields<D>>>,
+    lo: PrimitiveFields<D>,
+    hi: PrimitiveFields<D>,
+    carry: Vec<Vec<Carry<D>>>,
+}
+
+/// What a transverse sweep carries from one row to the next along its axis: the flux through
+/// the row's lower face and the reconstructed upper-edge states of the row.
+struct Carry<const D: usize> {
+    flux: Fields<D>,
+    hi: PrimitiveFields<D>,
 }
 
 impl<const D: usize> Scratch<D> {
@@ -128,13 +137,21 @@ impl<const D: usize> Scratch<D> {
         let carry = (1..D)
             .map(|a| {
                 let slots: usize = grid.cells[1..a].iter().product();
-                (0..slots).map(|_| Fields::zeros(len)).collect()
+                (0..slots)
+                    .map(|_| Carry {
+                        flux: Fields::zeros(len),
+                        // swapped with `Scratch::hi`, so the same length
+                        hi: PrimitiveFields::zeros(len + 2),
+                    })
+                    .collect()
             })
             .collect();
         Self {
             faces: Fields::zeros(len + 1),
             upper: Fields::zeros(len),
             rhs: Fields::zeros(len),
+            lo: PrimitiveFields::zeros(len + 2),
+            hi: PrimitiveFields::zeros(len + 2),
             carry,
         }
     }
@@ -219,61 +236,181 @@ fn block_rows<const D: usize>(
     }
 }
 
-/// Face fluxes `ε_face F(W_L, W_R)` of `count` faces along `axis`; face `f` lies between
-/// stored cells `first_left + f` and `first_left + f + s`.
+/// Edge values of one variable for the `cells` cells `first … first + cells − 1` (contiguous
+/// in storage) with the stencil along stride `s`: a loop the compiler vectorises (five
+/// contiguous input streams, two output streams, no branches).
+#[inline(always)]
+fn reconstruct<R: Reconstruction>(
+    v: &[f64],
+    first: usize,
+    s: usize,
+    cells: usize,
+    regulariser: f64,
+    lo: &mut [f64],
+    hi: &mut [f64],
+) {
+    let st: [&[f64]; 5] = std::array::from_fn(|m| &v[first + m * s - 2 * s..][..cells]);
+    let (lo, hi) = (&mut lo[..cells], &mut hi[..cells]);
+    for j in 0..cells {
+        let (l, h) = R::edges(
+            [st[0][j], st[1][j], st[2][j], st[3][j], st[4][j]],
+            regulariser,
+        );
+        lo[j] = l;
+        hi[j] = h;
+    }
+}
+
+/// Left (`lo`) and right (`hi`) edge states along stride `s` of the cells `first …`.
+#[inline(always)]
+fn edges<const D: usize, R: Reconstruction>(
+    ctx: &Ctx<'_, D>,
+    first: usize,
+    s: usize,
+    cells: usize,
+    lo: &mut PrimitiveFields<D>,
+    hi: &mut PrimitiveFields<D>,
+) {
+    let [reg_rho, reg_u, reg_p] = ctx.regulariser;
+    reconstruct::<R>(
+        &ctx.prim.rho,
+        first,
+        s,
+        cells,
+        reg_rho,
+        &mut lo.rho,
+        &mut hi.rho,
+    );
+    reconstruct::<R>(&ctx.prim.p, first, s, cells, reg_p, &mut lo.p, &mut hi.p);
+    for k in 0..D {
+        reconstruct::<R>(
+            &ctx.prim.u[k],
+            first,
+            s,
+            cells,
+            reg_u,
+            &mut lo.u[k],
+            &mut hi.u[k],
+        );
+    }
+}
+
+/// Whether a reconstructed side can be trusted: density and pressure above half the smaller
+/// adjacent cell value (below that, the update risks turning them negative).
+#[inline(always)]
+fn trusted(rho: f64, p: f64, rho_floor: f64, p_floor: f64) -> bool {
+    (rho > rho_floor) & (p > p_floor)
+}
+
+/// The states on both sides of `count` faces: `left` at `left_at + f`, `right` at
+/// `right_at + f`.
+struct Sides<'s, const D: usize> {
+    left: &'s mut PrimitiveFields<D>,
+    left_at: usize,
+    right: &'s mut PrimitiveFields<D>,
+    right_at: usize,
+}
+
+/// Positivity: an untrusted side falls back to its cell average, i.e. first order at that
+/// face; so do both sides of a face next to a troubled cell (one whose update went
+/// non-physical).
 #[inline(always)]
 #[allow(clippy::needless_range_loop)]
-fn face_fluxes<const D: usize, R: Reconstruction, S: RiemannSolver<D>>(
+fn limit_positivity<const D: usize>(
+    ctx: &Ctx<'_, D>,
+    first_left: usize,
+    s: usize,
+    count: usize,
+    sides: &mut Sides<'_, D>,
+) {
+    let (rho_l, rho_r) = (
+        &ctx.prim.rho[first_left..][..count],
+        &ctx.prim.rho[first_left + s..][..count],
+    );
+    let (p_l, p_r) = (
+        &ctx.prim.p[first_left..][..count],
+        &ctx.prim.p[first_left + s..][..count],
+    );
+    let (t_l, t_r) = (
+        &ctx.troubled[first_left..][..count],
+        &ctx.troubled[first_left + s..][..count],
+    );
+    let (la, ra) = (sides.left_at, sides.right_at);
+    let (left, right) = (&mut *sides.left, &mut *sides.right);
+    let floors = |f: usize| {
+        (
+            POSITIVITY_FRACTION * rho_l[f].min(rho_r[f]),
+            POSITIVITY_FRACTION * p_l[f].min(p_r[f]),
+            (t_l[f] | t_r[f]) == 0,
+        )
+    };
+    let mut any = 0u32;
+    {
+        let (lr, lp) = (&left.rho[la..][..count], &left.p[la..][..count]);
+        let (rr, rp) = (&right.rho[ra..][..count], &right.p[ra..][..count]);
+        for f in 0..count {
+            let (rf, pf, smooth) = floors(f);
+            let ok = smooth & trusted(lr[f], lp[f], rf, pf) & trusted(rr[f], rp[f], rf, pf);
+            any += u32::from(!ok);
+        }
+    }
+    if any == 0 {
+        return;
+    }
+    for f in 0..count {
+        let (rf, pf, smooth) = floors(f);
+        if !(smooth && trusted(left.rho[la + f], left.p[la + f], rf, pf)) {
+            left.rho[la + f] = rho_l[f];
+            left.p[la + f] = p_l[f];
+            for k in 0..D {
+                left.u[k][la + f] = ctx.prim.u[k][first_left + f];
+            }
+        }
+        if !(smooth && trusted(right.rho[ra + f], right.p[ra + f], rf, pf)) {
+            right.rho[ra + f] = rho_r[f];
+            right.p[ra + f] = p_r[f];
+            for k in 0..D {
+                right.u[k][ra + f] = ctx.prim.u[k][first_left + s + f];
+            }
+        }
+    }
+}
+
+/// Face fluxes `ε_face F(W_L, W_R)` of `count` faces along `axis` from reconstructed sides;
+/// face `f` lies between stored cells `first_left + f` and `first_left + f + s`.
+#[inline(always)]
+#[allow(clippy::needless_range_loop)]
+fn riemann_row<const D: usize, S: RiemannSolver<D>>(
     ctx: &Ctx<'_, D>,
     first_left: usize,
     s: usize,
     axis: usize,
     count: usize,
+    mut sides: Sides<'_, D>,
     out: &mut Fields<D>,
 ) {
-    fn window(v: &[f64], lo: usize, s: usize, count: usize) -> [&[f64]; 6] {
-        let mut st: [&[f64]; 6] = [&[]; 6];
-        for (m, slot) in st.iter_mut().enumerate() {
-            *slot = &v[lo + m * s..][..count];
-        }
-        st
-    }
-    let lo = first_left - 2 * s;
-    let stencil = |v| window(v, lo, s, count);
-    let rho = stencil(&ctx.prim.rho);
-    let p = stencil(&ctx.prim.p);
-    let u: [[&[f64]; 6]; D] = std::array::from_fn(|k| stencil(&ctx.prim.u[k]));
+    limit_positivity(ctx, first_left, s, count, &mut sides);
+    let (left, right) = (&*sides.left, &*sides.right);
+    let (la, ra) = (sides.left_at, sides.right_at);
     let eps_l = &ctx.porosity.eps[first_left..][..count];
     let eps_r = &ctx.porosity.eps[first_left + s..][..count];
-    let troubled_l = &ctx.troubled[first_left..][..count];
-    let troubled_r = &ctx.troubled[first_left + s..][..count];
-    let [reg_rho, reg_u, reg_p] = ctx.regulariser;
+    let (lr, lp) = (&left.rho[la..][..count], &left.p[la..][..count]);
+    let (rr, rp) = (&right.rho[ra..][..count], &right.p[ra..][..count]);
+    let lu: [&[f64]; D] = std::array::from_fn(|k| &left.u[k][la..][..count]);
+    let ru: [&[f64]; D] = std::array::from_fn(|k| &right.u[k][ra..][..count]);
     let out_mass = &mut out.mass[..count];
     let out_energy = &mut out.energy[..count];
     let out_momentum: [&mut [f64]; D] = out.momentum.each_mut().map(|v| &mut v[..count]);
-    let at = |v: &[&[f64]; 6], f: usize| -> [f64; 6] { std::array::from_fn(|m| v[m][f]) };
     for f in 0..count {
-        let (rl, rr) = R::faces(at(&rho, f), reg_rho);
-        let (pl, pr) = R::faces(at(&p, f), reg_p);
-        let uf: [(f64, f64); D] = std::array::from_fn(|k| R::faces(at(&u[k], f), reg_u));
-        // Positivity: a side whose reconstructed density or pressure falls below half the
-        // smaller of the two adjacent cell values (it is then at risk of turning negative in
-        // the update) falls back to its cell average, i.e. first order at that face; so do
-        // both sides of a face next to a troubled cell (one whose update went non-physical).
-        let rho_floor = POSITIVITY_FRACTION * rho[2][f].min(rho[3][f]);
-        let p_floor = POSITIVITY_FRACTION * p[2][f].min(p[3][f]);
-        let smooth = (troubled_l[f] | troubled_r[f]) == 0;
-        let left_ok = smooth && rl > rho_floor && pl > p_floor;
-        let right_ok = smooth && rr > rho_floor && pr > p_floor;
         let wl = Primitive {
-            rho: if left_ok { rl } else { rho[2][f] },
-            u: std::array::from_fn(|k| if left_ok { uf[k].0 } else { u[k][2][f] }),
-            p: if left_ok { pl } else { p[2][f] },
+            rho: lr[f],
+            u: std::array::from_fn(|k| lu[k][f]),
+            p: lp[f],
         };
         let wr = Primitive {
-            rho: if right_ok { rr } else { rho[3][f] },
-            u: std::array::from_fn(|k| if right_ok { uf[k].1 } else { u[k][3][f] }),
-            p: if right_ok { pr } else { p[3][f] },
+            rho: rr[f],
+            u: std::array::from_fn(|k| ru[k][f]),
+            p: rp[f],
         };
         let flux = S::flux(ctx.law, &wl, &wr, axis) * (0.5 * (eps_l[f] + eps_r[f]));
         out_mass[f] = flux.mass;
@@ -285,6 +422,7 @@ fn face_fluxes<const D: usize, R: Reconstruction, S: RiemannSolver<D>>(
 }
 
 /// Right-hand side of one block's rows, applied to `target` as `update` says.
+#[inline(always)]
 fn sweep_block<const D: usize, R: Reconstruction, S: RiemannSolver<D>>(
     ctx: &Ctx<'_, D>,
     block: &Range<usize>,
@@ -297,7 +435,17 @@ fn sweep_block<const D: usize, R: Reconstruction, S: RiemannSolver<D>>(
     for r in rows {
         let idx = grid.row_multi_index(r);
         let start = grid.row_start(r) + x0;
-        face_fluxes::<D, R, S>(ctx, start - 1, 1, 0, len + 1, &mut scratch.faces);
+        // Along x the cells are contiguous: one reconstruction of the len + 2 cells around
+        // the row gives both sides of its len + 1 faces.
+        let (lo, hi) = (&mut scratch.lo, &mut scratch.hi);
+        edges::<D, R>(ctx, start - 1, 1, len + 2, lo, hi);
+        let sides = Sides {
+            left: hi,
+            left_at: 0,
+            right: lo,
+            right_at: 1,
+        };
+        riemann_row::<D, S>(ctx, start - 1, 1, 0, len + 1, sides, &mut scratch.faces);
         let inv = 1.0 / grid.dx[0];
         for (rhs, faces) in scratch.rhs.components_mut().zip(scratch.faces.components()) {
             for (o, w) in rhs[..len].iter_mut().zip(faces[..len + 1].windows(2)) {
@@ -314,10 +462,31 @@ fn sweep_block<const D: usize, R: Reconstruction, S: RiemannSolver<D>>(
             }
             let sweep_start = if a == D - 1 { block.start } else { 0 };
             let carry = &mut scratch.carry[a - 1][slot];
+            let (lo, hi) = (&mut scratch.lo, &mut scratch.hi);
             if idx[a] == sweep_start {
-                face_fluxes::<D, R, S>(ctx, start - sa, sa, a, len, carry);
+                // the lower face of the sweep's first row: edges of the row below and this one
+                edges::<D, R>(ctx, start - sa, sa, len, lo, &mut carry.hi);
+                edges::<D, R>(ctx, start, sa, len, lo, hi);
+                let sides = Sides {
+                    left: &mut carry.hi,
+                    left_at: 0,
+                    right: lo,
+                    right_at: 0,
+                };
+                riemann_row::<D, S>(ctx, start - sa, sa, a, len, sides, &mut carry.flux);
+                std::mem::swap(&mut carry.hi, hi);
             }
-            face_fluxes::<D, R, S>(ctx, start, sa, a, len, &mut scratch.upper);
+            // the upper face: this row's upper edges (carried) and the next row's lower ones
+            edges::<D, R>(ctx, start + sa, sa, len, lo, hi);
+            let sides = Sides {
+                left: &mut carry.hi,
+                left_at: 0,
+                right: lo,
+                right_at: 0,
+            };
+            riemann_row::<D, S>(ctx, start, sa, a, len, sides, &mut scratch.upper);
+            std::mem::swap(&mut carry.hi, hi);
+            let carry = &mut carry.flux;
             let inv = 1.0 / grid.dx[a];
             for ((rhs, up), lo) in scratch
                 .rhs
@@ -378,7 +547,8 @@ fn sweep_block<const D: usize, R: Reconstruction, S: RiemannSolver<D>>(
 /// Whether a density and pressure are positive and finite.
 #[inline(always)]
 fn physical(rho: f64, p: f64) -> bool {
-    rho > 0.0 && rho < f64::INFINITY && p > 0.0 && p < f64::INFINITY
+    // `&` rather than `&&`: no branches, so the loops around it vectorise
+    (rho > 0.0) & (rho < f64::INFINITY) & (p > 0.0) & (p < f64::INFINITY)
 }
 
 /// Redos of a stage with first-order faces around troubled cells before a step gives up.
@@ -408,16 +578,52 @@ fn run_sweep<const D: usize>(
 type SweepFn<const D: usize> =
     fn(&Ctx<'_, D>, &Range<usize>, &mut Scratch<D>, &SharedMut<D>, Update);
 
+/// The portable sweep, or one compiled for AVX2 + FMA when the processor has them (runtime
+/// detection; the kernels are `#[inline(always)]`, so they are compiled for the feature set
+/// of the function they land in). Results differ between the two only by FMA rounding.
 fn sweep_for<const D: usize>(numerics: &Numerics) -> SweepFn<D> {
+    macro_rules! pick {
+        ($r:ty, $s:ty) => {{
+            #[cfg(target_arch = "x86_64")]
+            {
+                #[target_feature(enable = "avx2,fma")]
+                fn avx2<const D: usize>(
+                    ctx: &Ctx<'_, D>,
+                    block: &Range<usize>,
+                    scratch: &mut Scratch<D>,
+                    target: &SharedMut<D>,
+                    update: Update,
+                ) {
+                    sweep_block::<D, $r, $s>(ctx, block, scratch, target, update)
+                }
+                fn avx2_entry<const D: usize>(
+                    ctx: &Ctx<'_, D>,
+                    block: &Range<usize>,
+                    scratch: &mut Scratch<D>,
+                    target: &SharedMut<D>,
+                    update: Update,
+                ) {
+                    // SAFETY: only chosen below after detecting AVX2 and FMA.
+                    unsafe { avx2::<D>(ctx, block, scratch, target, update) }
+                }
+                if std::arch::is_x86_feature_detected!("avx2")
+                    && std::arch::is_x86_feature_detected!("fma")
+                {
+                    return avx2_entry::<D>;
+                }
+            }
+            sweep_block::<D, $r, $s>
+        }};
+    }
     use ReconstructionKind as Rk;
     use RiemannKind as Rs;
     match (numerics.reconstruction, numerics.riemann) {
-        (Rk::Weno5, Rs::Hll) => sweep_block::<D, Weno5, Hll>,
-        (Rk::Weno5, Rs::Hllc) => sweep_block::<D, Weno5, Hllc>,
-        (Rk::WenoZ, Rs::Hll) => sweep_block::<D, WenoZ, Hll>,
-        (Rk::WenoZ, Rs::Hllc) => sweep_block::<D, WenoZ, Hllc>,
-        (Rk::FirstOrder, Rs::Hll) => sweep_block::<D, FirstOrder, Hll>,
-        (Rk::FirstOrder, Rs::Hllc) => sweep_block::<D, FirstOrder, Hllc>,
+        (Rk::Weno5, Rs::Hll) => pick!(Weno5, Hll),
+        (Rk::Weno5, Rs::Hllc) => pick!(Weno5, Hllc),
+        (Rk::WenoZ, Rs::Hll) => pick!(WenoZ, Hll),
+        (Rk::WenoZ, Rs::Hllc) => pick!(WenoZ, Hllc),
+        (Rk::FirstOrder, Rs::Hll) => pick!(FirstOrder, Hll),
+        (Rk::FirstOrder, Rs::Hllc) => pick!(FirstOrder, Hllc),
     }
 }
 

@@ -2,14 +2,13 @@
 
 use super::Reconstruction;
 
-/// Face values equal to the adjacent cell averages.
+/// Edge values equal to the cell average.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct FirstOrder;
 
 impl Reconstruction for FirstOrder {
-    const HALF_WIDTH: usize = 1;
     #[inline(always)]
-    fn faces(v: [f64; 6], _eps_w: f64) -> (f64, f64) {
-        (v[2], v[3])
+    fn edges(v: [f64; 5], _eps_w: f64) -> (f64, f64) {
+        (v[2], v[2])
     }
 }
