@@ -1,1 +1,16 @@
 //! shockbed: shock waves driving gas through granular media.
+//!
+//! Three layers, each usable on its own (see `docs/architecture.md`):
+//! [`theory`] (closed forms, SPEC §1), [`infiltration`] (the single-phase model, SPEC §2),
+//! and the CMP-PIC layers (gas, parcels, coupling). [`case`] reads and validates case files,
+//! [`run`] runs them, [`output`] writes what they produce.
+
+pub mod case;
+pub mod error;
+pub mod infiltration;
+pub mod output;
+pub mod run;
+pub mod sweep;
+pub mod theory;
+
+pub use error::{Error, Result};

@@ -1,1 +1,300 @@
-fn main() {}
+//! The `shockbed` command line: parses arguments, calls the library, maps errors to exit codes.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand, ValueEnum};
+
+use shockbed::case::{self, CaseError, Source, builtin};
+use shockbed::run::{RunContext, run_case};
+use shockbed::theory::{self, PaperConstants, TheoryInputs, TheoryRow};
+use shockbed::{Error, sweep};
+
+/// Shock waves driving gas through granular media: closed-form theory, the single-phase
+/// infiltration model, and (coming) CMP-PIC.
+#[derive(Parser)]
+#[command(version, about, long_about = None, after_help = "Examples:\n  shockbed run\n  shockbed run --case infiltration/C-1.56-0.65 --set numerics.scheme=implicit --set numerics.dt=1e-5\n  shockbed show-case infiltration/C-1.56-0.5 > my.toml && shockbed run my.toml --out out/my\n  shockbed theory --all --format csv\n  shockbed sweep --model infiltration --over table1 --out out/sweep")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a case file, a built-in case (--case), or the default case.
+    Run {
+        /// A case file (TOML).
+        file: Option<PathBuf>,
+        /// A built-in case by name (see `shockbed cases`).
+        #[arg(long, conflicts_with = "file")]
+        case: Option<String>,
+        /// Output folder (default out/<case name>/).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Override a key: --set column.phi0=0.55 (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+        /// Worker threads (default: one per core).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// No progress bar or status lines.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// List the built-in cases.
+    Cases,
+    /// Print a built-in case as a complete TOML file, every default written out.
+    ShowCase { name: String },
+    /// Validate a case (file or built-in name) and print it resolved.
+    Check {
+        case: String,
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+    },
+    /// The closed-form relations of SPEC §1 (Eqs 13-16, 20, 21, 23-26).
+    Theory {
+        /// A Table 1 case (C-1.56-0.5) or a built-in infiltration case.
+        #[arg(long, conflicts_with = "all")]
+        case: Option<String>,
+        /// Every Table 1 row.
+        #[arg(long)]
+        all: bool,
+        /// Incident shock Mach number (with --phi0, --phi-comp; --pr-bar optional).
+        #[arg(long)]
+        ms: Option<f64>,
+        #[arg(long)]
+        phi0: Option<f64>,
+        #[arg(long)]
+        phi_comp: Option<f64>,
+        /// Measured face pressure in bar (default: Eq. 16's P5).
+        #[arg(long)]
+        pr_bar: Option<f64>,
+        /// Map a 2D porosity to 3D by Eq. 21 (with the knee) and exit.
+        #[arg(long, value_name = "EPS_2D")]
+        porosity_2d: Option<f64>,
+        /// Map a 3D porosity to 2D (inverse of Eq. 21) and exit.
+        #[arg(long, value_name = "EPS_3D")]
+        porosity_3d: Option<f64>,
+        #[arg(long, value_enum, default_value_t = Format::Text)]
+        format: Format,
+    },
+    /// Run a model over a set of cases in parallel.
+    Sweep {
+        #[arg(long)]
+        model: String,
+        #[arg(long, default_value = "table1")]
+        over: String,
+        #[arg(long, default_value = "out/sweep")]
+        out: PathBuf,
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+        #[arg(long)]
+        threads: Option<usize>,
+        #[arg(long)]
+        quiet: bool,
+    },
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum Format {
+    Text,
+    Csv,
+    Json,
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match execute(cli.command) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(e.exit_code() as u8)
+        }
+    }
+}
+
+/// A case named on the command line: a file if one exists at that path, else a built-in.
+fn source_of(name_or_path: &str) -> Result<Source, CaseError> {
+    let path = PathBuf::from(name_or_path);
+    if path.is_file() || name_or_path.ends_with(".toml") {
+        Source::from_file(&path)
+    } else {
+        Ok(builtin::find(name_or_path)?.source())
+    }
+}
+
+fn execute(command: Command) -> Result<(), Error> {
+    match command {
+        Command::Run { file, case, out, set, threads, quiet } => {
+            let source = match (file, case) {
+                (Some(f), _) => Source::from_file(&f)?,
+                (None, Some(name)) => builtin::find(&name)?.source(),
+                (None, None) => builtin::find(builtin::DEFAULT_CASE)?.source(),
+            };
+            let case = case::load(&source, &set)?;
+            if threads == Some(0) {
+                return Err(CaseError::Argument("--threads 0: must be at least 1".into()).into());
+            }
+            let out_dir = out.unwrap_or_else(|| PathBuf::from("out").join(case.name()));
+            let ctx = RunContext { out_dir: out_dir.clone(), quiet, threads };
+            let report = run_case(&case, &ctx)?;
+            if !quiet {
+                eprintln!(
+                    "{}: {} steps in {:.3} s; outputs in {}",
+                    case.name(),
+                    report.steps,
+                    report.wall_seconds,
+                    out_dir.display()
+                );
+            }
+            Ok(())
+        }
+        Command::Cases => {
+            let cases = builtin::all();
+            let width = cases.iter().map(|c| c.name.len()).max().unwrap_or(0);
+            for c in cases {
+                println!("{:width$}  {}", c.name, c.description());
+            }
+            Ok(())
+        }
+        Command::ShowCase { name } => {
+            let b = builtin::find(&name)?;
+            let case = case::load(&b.source(), &[])?;
+            println!("# {}\n# Every key with its value; edit and run with `shockbed run FILE`.\n", b.description());
+            print!("{}", case.to_toml());
+            Ok(())
+        }
+        Command::Check { case: name, set } => {
+            let case = case::load(&source_of(&name)?, &set)?;
+            eprintln!("{name}: valid {} case `{}`", case.model(), case.name());
+            print!("{}", case.to_toml());
+            Ok(())
+        }
+        Command::Theory { case, all, ms, phi0, phi_comp, pr_bar, porosity_2d, porosity_3d, format } => {
+            if let Some(e) = porosity_2d {
+                println!("{}", theory::porosity_3d_from_2d(e, theory::DEFAULT_KNEE_2D));
+                return Ok(());
+            }
+            if let Some(e) = porosity_3d {
+                println!("{}", theory::porosity_2d_from_3d(e, theory::DEFAULT_KNEE_2D));
+                return Ok(());
+            }
+            let rows = theory_rows(case, all, ms, phi0, phi_comp, pr_bar)?;
+            print_theory(&rows, format);
+            Ok(())
+        }
+        Command::Sweep { model, over, out, set, threads, quiet } => {
+            sweep::check_model(&model, &over)?;
+            let rows = sweep::infiltration_table1(&out, &set, threads)?;
+            if !quiet {
+                for r in &rows {
+                    let got = r.theta_plateau.map_or("-".into(), |t| format!("{t:.4}"));
+                    eprintln!("{:14} theta_plateau {got:>7}  Eq 24 iso {:.4}", r.case, r.theta_plateau_iso);
+                }
+                eprintln!("wrote {}", out.join("sweep.csv").display());
+            }
+            Ok(())
+        }
+    }
+}
+
+fn theory_rows(
+    case: Option<String>,
+    all: bool,
+    ms: Option<f64>,
+    phi0: Option<f64>,
+    phi_comp: Option<f64>,
+    pr_bar: Option<f64>,
+) -> Result<Vec<TheoryRow>, Error> {
+    if all {
+        return Ok(theory::table1().iter().map(theory::evaluate_table1).collect());
+    }
+    if let Some(name) = case {
+        let short = name.trim_start_matches("infiltration/");
+        if let Some(row) = theory::table1_case(short) {
+            return Ok(vec![theory::evaluate_table1(&row)]);
+        }
+        let c = case::load(&source_of(&name)?, &[])?;
+        let case::Case::Infiltration(c) = c;
+        let mut constants = PaperConstants::default();
+        constants.p0 = c.gas.p0;
+        constants.t0 = c.gas.t0;
+        constants.gamma = c.gas.gamma;
+        constants.mu = c.gas.mu;
+        constants.d_p = c.column.d_p;
+        constants.rho_p = c.column.rho_p;
+        constants.length = c.column.length;
+        let inputs = TheoryInputs {
+            mach: c.shock.mach,
+            p_r: c.face_pressure(),
+            phi0: c.column.phi0,
+            phi_comp: c.column.phi_comp,
+            constants,
+        };
+        return Ok(vec![theory::evaluate(&c.name, &inputs)]);
+    }
+    let missing = |flag: &str| CaseError::Argument(format!("theory: {flag} is required (or use --case NAME or --all)"));
+    let mach = ms.ok_or_else(|| missing("--ms"))?;
+    let phi0 = phi0.ok_or_else(|| missing("--phi0"))?;
+    let phi_comp = phi_comp.ok_or_else(|| missing("--phi-comp"))?;
+    let bad = |flag: &str, v: f64, allowed: &str| CaseError::Argument(format!("theory: {flag} {v}: {allowed}"));
+    if !(mach > 1.0) {
+        return Err(bad("--ms", mach, "must be above 1").into());
+    }
+    if !(phi0 > 0.0 && phi0 < 1.0) {
+        return Err(bad("--phi0", phi0, "must lie in (0, 1)").into());
+    }
+    if !(phi_comp > phi0 && phi_comp < 1.0) {
+        return Err(bad("--phi-comp", phi_comp, "must lie in (phi0, 1)").into());
+    }
+    let constants = PaperConstants::default();
+    let p_r = match pr_bar {
+        Some(b) if b * 1e5 > constants.p0 => b * 1e5,
+        Some(b) => return Err(bad("--pr-bar", b, "must be above P0 = 1 bar").into()),
+        None => theory::reflected_pressure(mach, constants.gamma, constants.p0),
+    };
+    let inputs = TheoryInputs { mach, p_r, phi0, phi_comp, constants };
+    Ok(vec![theory::evaluate("custom", &inputs)])
+}
+
+fn print_theory(rows: &[TheoryRow], format: Format) {
+    match format {
+        Format::Csv => {
+            println!("{}", theory::THEORY_CSV_HEADER);
+            for r in rows {
+                let v = [
+                    r.mach, r.p_r_bar, r.phi0, r.phi_comp, r.p5_bar, r.t_r, r.k0, r.u_comp, r.v_cf, r.v_sc, r.t_sc,
+                    r.theta_plateau_iso, r.theta_plateau_noniso,
+                ];
+                let cells: Vec<String> = v.iter().map(|x| shockbed::output::csv::format_number(*x)).collect();
+                println!("{},{}", r.case, cells.join(","));
+            }
+        }
+        Format::Json => {
+            let list: Vec<serde_json::Value> = rows
+                .iter()
+                .map(|r| {
+                    let mut v = serde_json::to_value(r).expect("theory rows serialise");
+                    v["phi0_2d"] = r.phi0_2d.into();
+                    v["phi_comp_2d"] = r.phi_comp_2d.into();
+                    v
+                })
+                .collect();
+            println!("{}", serde_json::to_string_pretty(&list).expect("theory rows serialise"));
+        }
+        Format::Text => {
+            for r in rows {
+                println!("{}  (Ms = {}, P_r = {} bar, phi0 = {}, phi_comp = {})", r.case, r.mach, r.p_r_bar, r.phi0, r.phi_comp);
+                println!("  P5 (Eq 16)                   {:.4} bar", r.p5_bar);
+                println!("  T_r (Eq 26)                  {:.2} K", r.t_r);
+                println!("  k0 (Eq 13)                   {:.4e} m^2", r.k0);
+                println!("  u_comp (Eq 14)               {:.4} m/s", r.u_comp);
+                println!("  V_CF (Eq 15)                 {:.4} m/s", r.v_cf);
+                println!("  V_sc, t_sc (Eq 20)           {:.4} m/s, {:.4e} s", r.v_sc, r.t_sc);
+                println!("  theta_plateau iso (Eq 24)    {:.4}", r.theta_plateau_iso);
+                println!("  theta_plateau non-iso (24-25) {:.4}", r.theta_plateau_noniso);
+                println!("  2D area fractions (Eq 21)    phi0 {:.4}, phi_comp {:.4}", r.phi0_2d, r.phi_comp_2d);
+            }
+        }
+    }
+}

@@ -1,0 +1,268 @@
+//! The schema of `model = "infiltration"` (SPEC §2): the single-phase gas infiltration model.
+
+use serde::{Deserialize, Serialize};
+
+use super::common::GasProperties;
+use super::{Invalid, Validate, require_open, require_positive};
+
+/// A complete infiltration case; every table has the documented defaults (Appendix A, C-1.56-0.5).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InfiltrationCase {
+    pub name: String,
+    pub model: String,
+    #[serde(default)]
+    pub gas: GasProperties,
+    #[serde(default)]
+    pub shock: Shock,
+    #[serde(default)]
+    pub column: Column,
+    #[serde(default)]
+    pub front: Front,
+    #[serde(default)]
+    pub numerics: Numerics,
+    #[serde(default)]
+    pub time: Time,
+    #[serde(default)]
+    pub output: Output,
+}
+
+/// `[shock]`: the incident shock and the pressure it holds at the column's face.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Shock {
+    /// Incident shock Mach number M_s.
+    pub mach: f64,
+    /// Measured face pressure P_r in bar (Table 1); Eq. 16's P5 when absent.
+    #[serde(rename = "P_r_bar", skip_serializing_if = "Option::is_none")]
+    pub p_r_bar: Option<f64>,
+}
+
+impl Default for Shock {
+    fn default() -> Self {
+        Shock {
+            mach: 1.56,
+            p_r_bar: Some(6.03),
+        }
+    }
+}
+
+/// `[column]`: the granular column (3D-equivalent volume fractions).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Column {
+    /// Column length L (m).
+    pub length: f64,
+    /// Initial solid volume fraction φ0.
+    pub phi0: f64,
+    /// Solid volume fraction behind the compaction front φc.
+    pub phi_comp: f64,
+    /// Real particle diameter d_p (m), for Eq. 13.
+    pub d_p: f64,
+    /// Particle material density ρ_p (kg/m³).
+    pub rho_p: f64,
+    /// A rigid skeleton: no compaction, ε = 1 − φ0 everywhere, u_p = 0.
+    pub rigid: bool,
+}
+
+impl Default for Column {
+    fn default() -> Self {
+        Column {
+            length: 0.5,
+            phi0: 0.5,
+            phi_comp: 0.676,
+            d_p: 100e-6,
+            rho_p: 2500.0,
+            rigid: false,
+        }
+    }
+}
+
+/// `[front]`: the compaction front's profile (Eqs. A7-A8).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Front {
+    /// The 5-95 % width of the front (m); the erf parameter is width / 0.5815.
+    pub width: f64,
+}
+
+impl Default for Front {
+    fn default() -> Self {
+        Front { width: 1.53e-3 }
+    }
+}
+
+/// Time integration scheme of the infiltration equation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Scheme {
+    /// Appendix A: forward Euler, central differences; Δt limited by stability.
+    Explicit,
+    /// Backward Euler with Newton iterations: stable at any Δt.
+    Implicit,
+}
+
+/// Sign of the particle-advection term of Eq. 12.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Advection {
+    /// `−∂x[εP(u_p − u_comp)]`, derived in docs/physics.md (SPEC §2).
+    Corrected,
+    /// `+∂x[εP(u_p − u_comp)]` as the paper prints it (Eqs 12, A1, A2, A9): gives no plateau.
+    AsPrinted,
+}
+
+/// `[numerics]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Numerics {
+    pub scheme: Scheme,
+    /// Node spacing Δx (m); must divide the column length.
+    pub dx: f64,
+    /// Time step Δt (s).
+    pub dt: f64,
+    /// Explicit scheme: halve Δt when the stability limit is exceeded instead of refusing.
+    pub adaptive: bool,
+    pub advection: Advection,
+    /// Implicit scheme: Newton stops when the update is below this fraction of P_r.
+    pub newton_tolerance: f64,
+}
+
+impl Default for Numerics {
+    fn default() -> Self {
+        Numerics {
+            scheme: Scheme::Explicit,
+            dx: 1e-3,
+            dt: 1e-7,
+            adaptive: false,
+            advection: Advection::Corrected,
+            newton_tolerance: 1e-12,
+        }
+    }
+}
+
+/// `[time]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Time {
+    /// End time (s).
+    pub t_end: f64,
+}
+
+impl Default for Time {
+    fn default() -> Self {
+        Time { t_end: 12e-3 }
+    }
+}
+
+/// `[output]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Output {
+    /// Times (s) at which `profiles.csv` records the whole column.
+    pub times: Vec<f64>,
+    /// Interval (s) between rows of `history.csv`.
+    pub history_interval: f64,
+    /// Write the PNG figures.
+    pub plots: bool,
+}
+
+impl Default for Output {
+    fn default() -> Self {
+        Output {
+            times: vec![1e-3, 2e-3, 4e-3, 8e-3, 12e-3],
+            history_interval: 1e-5,
+            plots: true,
+        }
+    }
+}
+
+impl InfiltrationCase {
+    /// The face pressure P_r (Pa): Table 1's measured value, or Eq. 16's P5.
+    pub fn face_pressure(&self) -> f64 {
+        match self.shock.p_r_bar {
+            Some(bar) => bar * 1e5,
+            None => crate::theory::reflected_pressure(self.shock.mach, self.gas.gamma, self.gas.p0),
+        }
+    }
+
+    /// Number of node intervals L/Δx.
+    pub fn intervals(&self) -> usize {
+        (self.column.length / self.numerics.dx).round() as usize
+    }
+}
+
+impl Validate for InfiltrationCase {
+    fn validate(&self) -> Result<(), Invalid> {
+        if self.name.trim().is_empty() {
+            return Err(Invalid::new("name", "\"\"", "must not be empty"));
+        }
+        self.gas.validate()?;
+        if !(self.shock.mach > 1.0 && self.shock.mach.is_finite()) {
+            return Err(Invalid::new("shock.mach", self.shock.mach, "must be above 1 (a shock)"));
+        }
+        if let Some(bar) = self.shock.p_r_bar {
+            if !(bar * 1e5 > self.gas.p0 && bar.is_finite()) {
+                return Err(Invalid::new(
+                    "shock.P_r_bar",
+                    bar,
+                    format!("must be above gas.P0 ({} bar)", self.gas.p0 / 1e5),
+                ));
+            }
+        }
+        let c = &self.column;
+        require_positive("column.length", c.length)?;
+        require_open("column.phi0", c.phi0, 0.0, 1.0)?;
+        require_open("column.phi_comp", c.phi_comp, 0.0, 1.0)?;
+        if !c.rigid && c.phi0 >= c.phi_comp {
+            return Err(Invalid::new(
+                "column.phi0",
+                c.phi0,
+                format!("must be below column.phi_comp ({})", c.phi_comp),
+            ));
+        }
+        require_positive("column.d_p", c.d_p)?;
+        require_positive("column.rho_p", c.rho_p)?;
+        require_positive("front.width", self.front.width)?;
+        let n = &self.numerics;
+        require_positive("numerics.dx", n.dx)?;
+        require_positive("numerics.dt", n.dt)?;
+        let intervals = c.length / n.dx;
+        if intervals < 4.0 {
+            return Err(Invalid::new(
+                "numerics.dx",
+                n.dx,
+                format!("must give at least 4 intervals over column.length ({})", c.length),
+            ));
+        }
+        if (intervals - intervals.round()).abs() > 1e-6 * intervals {
+            return Err(Invalid::new(
+                "numerics.dx",
+                n.dx,
+                format!("must divide column.length ({}) into whole intervals", c.length),
+            ));
+        }
+        if !c.rigid && n.dx > self.front.width {
+            return Err(Invalid::new(
+                "numerics.dx",
+                n.dx,
+                format!(
+                    "too coarse to resolve the front: must not exceed front.width ({})",
+                    self.front.width
+                ),
+            ));
+        }
+        require_positive("numerics.newton_tolerance", n.newton_tolerance)?;
+        require_positive("time.t_end", self.time.t_end)?;
+        for &t in &self.output.times {
+            if !(t > 0.0 && t <= self.time.t_end) {
+                return Err(Invalid::new(
+                    "output.times",
+                    t,
+                    format!("each time must lie in (0, time.t_end = {}]", self.time.t_end),
+                ));
+            }
+        }
+        require_positive("output.history_interval", self.output.history_interval)
+    }
+}

@@ -1,0 +1,207 @@
+//! The time loop of the infiltration model: state, scheme choice, stability control.
+
+use crate::case::infiltration::{Numerics, Scheme};
+use crate::case::{CaseError, Invalid};
+use crate::error::{Error, Result};
+
+use super::Problem;
+use super::column::Column;
+use super::{explicit, implicit};
+
+/// Pressure on the nodes at time `t`, and what it takes to advance it.
+#[derive(Debug, Clone)]
+pub struct Simulation {
+    pub problem: Problem,
+    pub scheme: Scheme,
+    /// Current time step (the explicit scheme may halve it when adaptive).
+    pub dt: f64,
+    pub adaptive: bool,
+    pub newton_tolerance: f64,
+    /// Pressure P at the nodes (Pa).
+    pub pressure: Vec<f64>,
+    /// Steps taken.
+    pub steps: u64,
+    /// Largest explicit stability number met so far.
+    pub max_stability: f64,
+    /// Most Newton iterations one implicit step needed.
+    pub max_newton_iterations: usize,
+    /// Highest node where P ≠ P0 (the disturbance only grows).
+    disturbed: usize,
+    /// t = time_base + steps_since_base · dt, exact multiples between Δt changes.
+    time_base: f64,
+    steps_since_base: u64,
+    column: Column,
+    scratch: Vec<f64>,
+    flux: Vec<f64>,
+    conductance: Vec<f64>,
+    workspace: implicit::Workspace,
+}
+
+impl Simulation {
+    /// The initial state: P = P0 inside, P_r at the face (Eqs. A10-A12).
+    pub fn new(problem: &Problem, numerics: &Numerics) -> Simulation {
+        let nodes = problem.intervals + 1;
+        let mut pressure = vec![problem.p0; nodes];
+        pressure[0] = problem.p_r;
+        let dt = numerics.dt;
+        let column = Column::new(problem, dt, 0.0, dt, face_time(numerics.scheme, 0.0, dt));
+        Simulation {
+            problem: problem.clone(),
+            scheme: numerics.scheme,
+            dt,
+            adaptive: numerics.adaptive,
+            newton_tolerance: numerics.newton_tolerance,
+            scratch: pressure.clone(),
+            pressure,
+            steps: 0,
+            disturbed: 0,
+            max_stability: 0.0,
+            max_newton_iterations: 0,
+            time_base: 0.0,
+            steps_since_base: 0,
+            column,
+            flux: vec![0.0; nodes - 1],
+            conductance: vec![0.0; nodes - 1],
+            workspace: implicit::Workspace::new(nodes),
+        }
+    }
+
+    /// Current time (s).
+    pub fn time(&self) -> f64 {
+        self.time_base + self.steps_since_base as f64 * self.dt
+    }
+
+    /// End of the step about to be taken, computed as [`Simulation::time`] will compute it
+    /// then, so that consecutive steps share their boundary times bit for bit.
+    fn next_time(&self) -> f64 {
+        self.time_base + (self.steps_since_base + 1) as f64 * self.dt
+    }
+
+    /// Advances while a step does not overshoot `t_target` by more than half a step.
+    pub fn run_until(&mut self, t_target: f64) -> Result<()> {
+        while self.time() < t_target - 0.5 * self.dt {
+            self.step()?;
+        }
+        Ok(())
+    }
+
+    /// One step of the case's scheme.
+    pub fn step(&mut self) -> Result<()> {
+        match self.scheme {
+            Scheme::Explicit => self.step_explicit(),
+            Scheme::Implicit => self.step_implicit(),
+        }?;
+        self.steps += 1;
+        self.steps_since_base += 1;
+        let (t, t_next) = (self.time(), self.next_time());
+        self.column
+            .advance(&self.problem, self.dt, t, t_next, face_time(self.scheme, t, t_next));
+        Ok(())
+    }
+
+    /// Faces the explicit step must visit: up to the node after the last disturbed one, or
+    /// past the front's reach, whichever is further; the update is exactly the identity
+    /// beyond (P = P0 there and the coefficients are uniform).
+    fn active_faces(&self) -> usize {
+        let reach = (self.disturbed + 1).max(self.column.front_reach(&self.problem));
+        (reach + 1).min(self.problem.intervals)
+    }
+
+    /// Moves `disturbed` to the last node below `faces` (the nodes just updated) where P ≠ P0.
+    fn track_disturbance(&mut self, faces: usize) {
+        let mut i = faces - 1;
+        while i > self.disturbed && self.pressure[i] == self.problem.p0 {
+            i -= 1;
+        }
+        self.disturbed = self.disturbed.max(i);
+    }
+
+    fn step_explicit(&mut self) -> Result<()> {
+        loop {
+            let faces = self.active_faces();
+            let check = explicit::step(
+                &self.column,
+                &self.pressure,
+                &mut self.scratch,
+                &mut self.flux,
+                &mut self.conductance,
+                faces,
+            );
+            if check.stability <= 1.0 {
+                self.max_stability = self.max_stability.max(check.stability);
+                std::mem::swap(&mut self.pressure, &mut self.scratch);
+                self.track_disturbance(faces);
+                return Ok(());
+            }
+            let t = self.time();
+            if !self.adaptive {
+                return Err(Error::Case(CaseError::Limit {
+                    invalid: Invalid::new(
+                        "numerics.dt",
+                        self.dt,
+                        format!(
+                            "the explicit scheme is unstable here (stability number r = {:.3} > 1 at t = {t:.4e} s, x = {:.4} m); \
+                             the limit is numerics.dt <= {:.3e} s. Use a smaller numerics.dt, numerics.adaptive = true, \
+                             or numerics.scheme = \"implicit\"",
+                            check.stability,
+                            self.problem.x(check.node),
+                            self.dt / check.stability
+                        ),
+                    ),
+                }));
+            }
+            // Halve Δt and redo the step from the same state.
+            self.time_base = t;
+            self.steps_since_base = 0;
+            self.dt *= 0.5;
+            let t_next = self.next_time();
+            self.column
+                .advance(&self.problem, self.dt, t, t_next, face_time(self.scheme, t, t_next));
+        }
+    }
+
+    fn step_implicit(&mut self) -> Result<()> {
+        self.scratch.copy_from_slice(&self.pressure);
+        let outcome = implicit::step(
+            &self.column,
+            &self.pressure,
+            &mut self.scratch,
+            &mut self.workspace,
+            self.newton_tolerance,
+            self.problem.p_r,
+        );
+        if !outcome.converged {
+            return Err(Error::Unstable {
+                t: self.time(),
+                location: "implicit solve".into(),
+                detail: format!(
+                    "Newton did not converge in {} iterations (last update {:.3e} of P_r); reduce numerics.dt",
+                    outcome.iterations, outcome.update
+                ),
+            });
+        }
+        self.max_newton_iterations = self.max_newton_iterations.max(outcome.iterations);
+        std::mem::swap(&mut self.pressure, &mut self.scratch);
+        Ok(())
+    }
+
+    /// Stops the run if any pressure is non-finite or not positive, naming where and when.
+    pub fn check_physical(&self) -> Result<()> {
+        match self.pressure.iter().position(|p| !(p.is_finite() && *p > 0.0)) {
+            None => Ok(()),
+            Some(i) => Err(Error::Unstable {
+                t: self.time(),
+                location: format!("node {i} (x = {:.4} m)", self.problem.x(i)),
+                detail: format!("pressure P = {}", self.pressure[i]),
+            }),
+        }
+    }
+}
+
+/// Faces at t^n for the explicit scheme, at t^{n+1} for the implicit one.
+fn face_time(scheme: Scheme, t: f64, t_next: f64) -> f64 {
+    match scheme {
+        Scheme::Explicit => t,
+        Scheme::Implicit => t_next,
+    }
+}

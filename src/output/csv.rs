@@ -1,0 +1,86 @@
+//! A buffered CSV writer for numeric tables, shortest round-trip formatting, no NaN.
+
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+use crate::error::{Error, Result};
+
+/// Writes a header, then rows of numbers (optionally led by text columns).
+pub struct CsvWriter {
+    path: PathBuf,
+    header: Vec<String>,
+    out: BufWriter<File>,
+}
+
+/// Formats a number so that it parses back to the same f64, compactly.
+pub fn format_number(v: f64) -> String {
+    let a = v.abs();
+    if a == 0.0 || (1e-4..1e15).contains(&a) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
+}
+
+impl CsvWriter {
+    pub fn create(path: &Path, header: &[&str]) -> Result<CsvWriter> {
+        let file = File::create(path).map_err(|e| Error::io(path, e))?;
+        let mut w = CsvWriter {
+            path: path.to_path_buf(),
+            header: header.iter().map(|s| s.to_string()).collect(),
+            out: BufWriter::new(file),
+        };
+        let line = header.join(",");
+        w.write_line(&line)?;
+        Ok(w)
+    }
+
+    fn write_line(&mut self, line: &str) -> Result<()> {
+        writeln!(self.out, "{line}").map_err(|e| Error::io(&self.path, e))
+    }
+
+    /// One row of numbers; a non-finite value is refused (the run should have stopped).
+    pub fn row(&mut self, values: &[f64]) -> Result<()> {
+        self.labelled_row(&[], values)
+    }
+
+    /// One row: text columns first, then numbers.
+    pub fn labelled_row(&mut self, labels: &[&str], values: &[f64]) -> Result<()> {
+        debug_assert_eq!(labels.len() + values.len(), self.header.len());
+        let mut line = labels.join(",");
+        for (i, v) in values.iter().enumerate() {
+            if !v.is_finite() {
+                let column = &self.header[labels.len() + i];
+                return Err(Error::Output(format!(
+                    "{}: refusing to write non-finite {column} = {v}",
+                    self.path.display()
+                )));
+            }
+            if !line.is_empty() || i > 0 {
+                line.push(',');
+            }
+            line.push_str(&format_number(*v));
+        }
+        self.write_line(&line)
+    }
+
+    /// Flushes the buffer to disk.
+    pub fn finish(mut self) -> Result<()> {
+        self.out.flush().map_err(|e| Error::io(&self.path, e))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::format_number;
+
+    #[test]
+    fn numbers_round_trip() {
+        for v in [0.0, 1e-7, 0.5, 123.456, 6.03e5, -2.5e-12, 1e300, f64::MIN_POSITIVE] {
+            assert_eq!(format_number(v).parse::<f64>().unwrap(), v);
+        }
+        assert_eq!(format_number(1e-7), "1e-7");
+        assert_eq!(format_number(0.5), "0.5");
+    }
+}

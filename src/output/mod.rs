@@ -1,0 +1,35 @@
+//! Output files: CSV tables, the JSON summary, PNG figures, ParaView series, progress.
+//!
+//! Nothing here is read by the physics; a model's driver writes through these helpers.
+
+pub mod csv;
+pub mod plot;
+pub mod progress;
+pub mod pvd;
+
+use std::path::Path;
+
+use crate::error::{Error, Result};
+
+/// Creates a directory and its parents.
+pub fn create_dir(path: &Path) -> Result<()> {
+    std::fs::create_dir_all(path).map_err(|e| Error::io(path, e))
+}
+
+/// Writes a file whole.
+pub fn write_file(path: &Path, contents: &str) -> Result<()> {
+    std::fs::write(path, contents).map_err(|e| Error::io(path, e))
+}
+
+/// Writes a JSON value, pretty-printed, refusing non-finite numbers (JSON has none).
+pub fn write_json(path: &Path, value: &serde_json::Value) -> Result<()> {
+    let text = serde_json::to_string_pretty(value).map_err(|e| Error::Output(e.to_string()))?;
+    write_file(path, &(text + "\n"))
+}
+
+/// A finite f64 as JSON, `null` for NaN or infinity (which JSON cannot hold).
+pub fn json_number(v: f64) -> serde_json::Value {
+    serde_json::Number::from_f64(v)
+        .map(serde_json::Value::Number)
+        .unwrap_or(serde_json::Value::Null)
+}

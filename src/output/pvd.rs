@@ -1,0 +1,20 @@
+//! ParaView `.pvd` collections: a time series of VTK XML files.
+
+use std::path::Path;
+
+use crate::error::Result;
+
+/// Writes `path` listing `(time, file)` pairs, files relative to the `.pvd`'s folder.
+pub fn write_series(path: &Path, entries: &[(f64, String)]) -> Result<()> {
+    let mut text = String::from(
+        "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n  <Collection>\n",
+    );
+    for (t, file) in entries {
+        text.push_str(&format!(
+            "    <DataSet timestep=\"{}\" group=\"\" part=\"0\" file=\"{file}\"/>\n",
+            super::csv::format_number(*t)
+        ));
+    }
+    text.push_str("  </Collection>\n</VTKFile>\n");
+    super::write_file(path, &text)
+}

@@ -1,0 +1,61 @@
+//! Runs a case: prepares the output folder, dispatches to the model's driver in a thread pool
+//! of the requested size, and writes `case.toml` and `summary.json`.
+
+use std::path::PathBuf;
+
+use serde_json::{Map, Value};
+
+use crate::case::Case;
+use crate::error::{Error, Result};
+use crate::output;
+
+/// Where and how a run writes, and on how many threads.
+#[derive(Debug, Clone)]
+pub struct RunContext {
+    pub out_dir: PathBuf,
+    /// No progress bar, no status lines.
+    pub quiet: bool,
+    /// Worker threads; `None` lets rayon choose (one per core).
+    pub threads: Option<usize>,
+}
+
+/// What a model's driver reports back.
+#[derive(Debug, Clone, Default)]
+pub struct RunReport {
+    pub steps: u64,
+    /// Time of the solve itself (the time loop), s.
+    pub wall_seconds: f64,
+    pub seed: Option<u64>,
+    /// The model's own results, written into `summary.json` after the common fields.
+    pub results: Map<String, Value>,
+}
+
+/// Runs a validated case into `ctx.out_dir`.
+pub fn run_case(case: &Case, ctx: &RunContext) -> Result<RunReport> {
+    output::create_dir(&ctx.out_dir)?;
+    output::write_file(&ctx.out_dir.join("case.toml"), &case.to_toml())?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(ctx.threads.unwrap_or(0))
+        .build()
+        .map_err(|e| Error::Output(format!("cannot start the thread pool: {e}")))?;
+    let report = pool.install(|| match case {
+        Case::Infiltration(c) => crate::infiltration::run::run(c, ctx),
+    })?;
+    output::write_json(&ctx.out_dir.join("summary.json"), &Value::Object(summary(case, &report)))?;
+    Ok(report)
+}
+
+/// `summary.json`: the common fields, then the model's results.
+pub fn summary(case: &Case, report: &RunReport) -> Map<String, Value> {
+    let mut s = Map::new();
+    s.insert("name".into(), case.name().into());
+    s.insert("model".into(), case.model().into());
+    s.insert("version".into(), env!("CARGO_PKG_VERSION").into());
+    s.insert("seed".into(), report.seed.map_or(Value::Null, Value::from));
+    s.insert("wall_seconds".into(), output::json_number(report.wall_seconds));
+    s.insert("steps".into(), report.steps.into());
+    for (k, v) in &report.results {
+        s.insert(k.clone(), v.clone());
+    }
+    s
+}

@@ -1,0 +1,153 @@
+//! `shockbed sweep`: runs a model over every Table 1 row in parallel and collects the results.
+
+use std::path::Path;
+
+use rayon::prelude::*;
+
+use crate::case::{self, CaseError, builtin};
+use crate::error::{Error, Result};
+use crate::output::csv::CsvWriter;
+use crate::output::plot::{self, Chart, Series, Style};
+use crate::run::{RunContext, run_case};
+use crate::theory;
+
+/// One row of `sweep.csv`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepRow {
+    pub case: String,
+    pub mach: f64,
+    pub phi0: f64,
+    /// The run's steady plateau (None if the run had no valid window).
+    pub theta_plateau: Option<f64>,
+    pub theta_plateau_iso: f64,
+    pub theta_plateau_noniso: f64,
+}
+
+/// Runs `infiltration/<case>` for every Table 1 row into `out/<case>/`, in parallel on
+/// `threads` threads; writes `out/sweep.csv` and `out/plots/theta_plateau_vs_phi0.png`.
+/// `overrides` (`--set`) apply to every case.
+pub fn infiltration_table1(out: &Path, overrides: &[String], threads: Option<usize>) -> Result<Vec<SweepRow>> {
+    let rows = theory::table1();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or(0))
+        .build()
+        .map_err(|e| Error::Output(format!("cannot start the thread pool: {e}")))?;
+    let runs: Vec<Result<SweepRow>> = pool.install(|| {
+        rows.par_iter()
+            .map(|row| {
+                let source = builtin::find(&format!("infiltration/{}", row.case))?.source();
+                let case = case::load(&source, overrides)?;
+                let ctx = RunContext {
+                    out_dir: out.join(&row.case),
+                    quiet: true,
+                    threads: Some(1),
+                };
+                let report = run_case(&case, &ctx)?;
+                let theory = theory::evaluate_table1(row);
+                Ok(SweepRow {
+                    case: row.case.clone(),
+                    mach: row.mach,
+                    phi0: row.phi0,
+                    theta_plateau: report.results.get("theta_plateau").and_then(|v| v.as_f64()),
+                    theta_plateau_iso: theory.theta_plateau_iso,
+                    theta_plateau_noniso: theory.theta_plateau_noniso,
+                })
+            })
+            .collect()
+    });
+    let results: Vec<SweepRow> = runs.into_iter().collect::<Result<_>>()?;
+    write_outputs(out, &results)?;
+    Ok(results)
+}
+
+fn write_outputs(out: &Path, rows: &[SweepRow]) -> Result<()> {
+    let mut csv = CsvWriter::create(
+        &out.join("sweep.csv"),
+        &["case", "Ms", "phi0", "theta_plateau", "theta_plateau_iso", "theta_plateau_noniso"],
+    )?;
+    for r in rows.iter().filter(|r| r.theta_plateau.is_some()) {
+        csv.labelled_row(
+            &[&r.case],
+            &[r.mach, r.phi0, r.theta_plateau.unwrap_or_default(), r.theta_plateau_iso, r.theta_plateau_noniso],
+        )?;
+    }
+    csv.finish()?;
+    let plots = out.join("plots");
+    crate::output::create_dir(&plots)?;
+    let mut chart = Chart {
+        title: "Plateau pressure behind the compaction front (Fig. 7)".into(),
+        x_label: "phi0".into(),
+        y_label: "theta_plateau".into(),
+        ..Chart::default()
+    };
+    let mut machs: Vec<f64> = rows.iter().map(|r| r.mach).collect();
+    machs.sort_by(f64::total_cmp);
+    machs.dedup();
+    for mach in machs {
+        let p_r_of = |phi0: f64| {
+            // Interpolate Table 1's measured P_r in φ0 along this Mach number's rows.
+            let rows: Vec<theory::Table1Row> =
+                theory::table1().into_iter().filter(|r| r.mach == mach).collect();
+            interpolate(&rows, phi0, |r| r.p_r_bar * 1e5)
+        };
+        let phi_comp_of = |phi0: f64| {
+            let rows: Vec<theory::Table1Row> =
+                theory::table1().into_iter().filter(|r| r.mach == mach).collect();
+            interpolate(&rows, phi0, |r| r.phi_comp)
+        };
+        let phis: Vec<f64> = rows.iter().filter(|r| r.mach == mach).map(|r| r.phi0).collect();
+        let (lo, hi) = phis.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &p| (a.min(p), b.max(p)));
+        let curve = |iso: bool| -> Vec<(f64, f64)> {
+            (0..=50)
+                .map(|k| {
+                    let phi0 = if hi > lo { lo + (hi - lo) * k as f64 / 50.0 } else { lo };
+                    let c = theory::PaperConstants::default();
+                    let (p_r, phi_c) = (p_r_of(phi0), phi_comp_of(phi0));
+                    let th = if iso {
+                        theory::plateau_isothermal(phi0, phi_c, c.p0, p_r)
+                    } else {
+                        let t_r = theory::reflected_temperature(mach, c.gamma, c.t0);
+                        theory::plateau_nonisothermal(phi0, phi_c, c.p0, p_r, t_r, c.t0)
+                    };
+                    (phi0, th)
+                })
+                .collect()
+        };
+        if hi > lo {
+            chart.series.push(Series::new(format!("Eq 24 isothermal, Ms = {mach}"), curve(true), Style::Line));
+            chart.series.push(Series::new(format!("Eq 24-25 non-isothermal, Ms = {mach}"), curve(false), Style::Dashed));
+        }
+        chart.series.push(Series::new(
+            format!("single-phase solver, Ms = {mach}"),
+            rows.iter()
+                .filter(|r| r.mach == mach)
+                .filter_map(|r| r.theta_plateau.map(|t| (r.phi0, t)))
+                .collect(),
+            Style::Markers,
+        ));
+    }
+    plot::write_png(&plots.join("theta_plateau_vs_phi0.png"), &chart)
+}
+
+/// Piecewise-linear interpolation of `value` over rows sorted by φ0.
+fn interpolate(rows: &[theory::Table1Row], phi0: f64, value: impl Fn(&theory::Table1Row) -> f64) -> f64 {
+    let mut pts: Vec<(f64, f64)> = rows.iter().map(|r| (r.phi0, value(r))).collect();
+    pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+    match pts.windows(2).find(|w| phi0 <= w[1].0) {
+        Some(w) if w[1].0 > w[0].0 => w[0].1 + (phi0 - w[0].0) / (w[1].0 - w[0].0) * (w[1].1 - w[0].1),
+        _ => pts.last().map_or(0.0, |p| p.1),
+    }
+}
+
+/// The models `sweep` can run, for its error message.
+pub fn check_model(model: &str, over: &str) -> std::result::Result<(), CaseError> {
+    if model != "infiltration" {
+        return Err(CaseError::Argument(format!(
+            "--model {model}: sweep supports `infiltration` in this version"
+        )));
+    }
+    if over != "table1" {
+        return Err(CaseError::Argument(format!("--over {over}: allowed: table1")));
+    }
+    Ok(())
+}
