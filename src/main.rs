@@ -125,7 +125,14 @@ fn source_of(name_or_path: &str) -> Result<Source, CaseError> {
 
 fn execute(command: Command) -> Result<(), Error> {
     match command {
-        Command::Run { file, case, out, set, threads, quiet } => {
+        Command::Run {
+            file,
+            case,
+            out,
+            set,
+            threads,
+            quiet,
+        } => {
             let source = match (file, case) {
                 (Some(f), _) => Source::from_file(&f)?,
                 (None, Some(name)) => builtin::find(&name)?.source(),
@@ -136,7 +143,11 @@ fn execute(command: Command) -> Result<(), Error> {
                 return Err(CaseError::Argument("--threads 0: must be at least 1".into()).into());
             }
             let out_dir = out.unwrap_or_else(|| PathBuf::from("out").join(case.name()));
-            let ctx = RunContext { out_dir: out_dir.clone(), quiet, threads };
+            let ctx = RunContext {
+                out_dir: out_dir.clone(),
+                quiet,
+                threads,
+            };
             let report = run_case(&case, &ctx)?;
             if !quiet {
                 eprintln!(
@@ -160,7 +171,10 @@ fn execute(command: Command) -> Result<(), Error> {
         Command::ShowCase { name } => {
             let b = builtin::find(&name)?;
             let case = case::load(&b.source(), &[])?;
-            println!("# {}\n# Every key with its value; edit and run with `shockbed run FILE`.\n", b.description());
+            println!(
+                "# {}\n# Every key with its value; edit and run with `shockbed run FILE`.\n",
+                b.description()
+            );
             print!("{}", case.to_toml());
             Ok(())
         }
@@ -170,26 +184,52 @@ fn execute(command: Command) -> Result<(), Error> {
             print!("{}", case.to_toml());
             Ok(())
         }
-        Command::Theory { case, all, ms, phi0, phi_comp, pr_bar, porosity_2d, porosity_3d, format } => {
+        Command::Theory {
+            case,
+            all,
+            ms,
+            phi0,
+            phi_comp,
+            pr_bar,
+            porosity_2d,
+            porosity_3d,
+            format,
+        } => {
             if let Some(e) = porosity_2d {
-                println!("{}", theory::porosity_3d_from_2d(e, theory::DEFAULT_KNEE_2D));
+                println!(
+                    "{}",
+                    theory::porosity_3d_from_2d(e, theory::DEFAULT_KNEE_2D)
+                );
                 return Ok(());
             }
             if let Some(e) = porosity_3d {
-                println!("{}", theory::porosity_2d_from_3d(e, theory::DEFAULT_KNEE_2D));
+                println!(
+                    "{}",
+                    theory::porosity_2d_from_3d(e, theory::DEFAULT_KNEE_2D)
+                );
                 return Ok(());
             }
             let rows = theory_rows(case, all, ms, phi0, phi_comp, pr_bar)?;
             print_theory(&rows, format);
             Ok(())
         }
-        Command::Sweep { model, over, out, set, threads, quiet } => {
+        Command::Sweep {
+            model,
+            over,
+            out,
+            set,
+            threads,
+            quiet,
+        } => {
             sweep::check_model(&model, &over)?;
             let rows = sweep::infiltration_table1(&out, &set, threads)?;
             if !quiet {
                 for r in &rows {
                     let got = r.theta_plateau.map_or("-".into(), |t| format!("{t:.4}"));
-                    eprintln!("{:14} theta_plateau {got:>7}  Eq 24 iso {:.4}", r.case, r.theta_plateau_iso);
+                    eprintln!(
+                        "{:14} theta_plateau {got:>7}  Eq 24 iso {:.4}",
+                        r.case, r.theta_plateau_iso
+                    );
                 }
                 eprintln!("wrote {}", out.join("sweep.csv").display());
             }
@@ -207,44 +247,37 @@ fn theory_rows(
     pr_bar: Option<f64>,
 ) -> Result<Vec<TheoryRow>, Error> {
     if all {
-        return Ok(theory::table1().iter().map(theory::evaluate_table1).collect());
+        return Ok(theory::table1()
+            .iter()
+            .map(theory::evaluate_table1)
+            .collect());
     }
     if let Some(name) = case {
         let short = name.trim_start_matches("infiltration/");
         if let Some(row) = theory::table1_case(short) {
             return Ok(vec![theory::evaluate_table1(&row)]);
         }
-        let c = case::load(&source_of(&name)?, &[])?;
-        let case::Case::Infiltration(c) = c;
-        let mut constants = PaperConstants::default();
-        constants.p0 = c.gas.p0;
-        constants.t0 = c.gas.t0;
-        constants.gamma = c.gas.gamma;
-        constants.mu = c.gas.mu;
-        constants.d_p = c.column.d_p;
-        constants.rho_p = c.column.rho_p;
-        constants.length = c.column.length;
-        let inputs = TheoryInputs {
-            mach: c.shock.mach,
-            p_r: c.face_pressure(),
-            phi0: c.column.phi0,
-            phi_comp: c.column.phi_comp,
-            constants,
-        };
-        return Ok(vec![theory::evaluate(&c.name, &inputs)]);
+        let case::Case::Infiltration(c) = case::load(&source_of(&name)?, &[])?;
+        return Ok(vec![theory::evaluate(&c.name, &c.theory_inputs())]);
     }
-    let missing = |flag: &str| CaseError::Argument(format!("theory: {flag} is required (or use --case NAME or --all)"));
+    let missing = |flag: &str| {
+        CaseError::Argument(format!(
+            "theory: {flag} is required (or use --case NAME or --all)"
+        ))
+    };
     let mach = ms.ok_or_else(|| missing("--ms"))?;
     let phi0 = phi0.ok_or_else(|| missing("--phi0"))?;
     let phi_comp = phi_comp.ok_or_else(|| missing("--phi-comp"))?;
-    let bad = |flag: &str, v: f64, allowed: &str| CaseError::Argument(format!("theory: {flag} {v}: {allowed}"));
-    if !(mach > 1.0) {
+    let bad = |flag: &str, v: f64, allowed: &str| {
+        CaseError::Argument(format!("theory: {flag} {v}: {allowed}"))
+    };
+    if mach.is_nan() || mach <= 1.0 {
         return Err(bad("--ms", mach, "must be above 1").into());
     }
-    if !(phi0 > 0.0 && phi0 < 1.0) {
+    if phi0.is_nan() || phi0 <= 0.0 || phi0 >= 1.0 {
         return Err(bad("--phi0", phi0, "must lie in (0, 1)").into());
     }
-    if !(phi_comp > phi0 && phi_comp < 1.0) {
+    if phi_comp.is_nan() || phi_comp <= phi0 || phi_comp >= 1.0 {
         return Err(bad("--phi-comp", phi_comp, "must lie in (phi0, 1)").into());
     }
     let constants = PaperConstants::default();
@@ -253,7 +286,13 @@ fn theory_rows(
         Some(b) => return Err(bad("--pr-bar", b, "must be above P0 = 1 bar").into()),
         None => theory::reflected_pressure(mach, constants.gamma, constants.p0),
     };
-    let inputs = TheoryInputs { mach, p_r, phi0, phi_comp, constants };
+    let inputs = TheoryInputs {
+        mach,
+        p_r,
+        phi0,
+        phi_comp,
+        constants,
+    };
     Ok(vec![theory::evaluate("custom", &inputs)])
 }
 
@@ -263,10 +302,24 @@ fn print_theory(rows: &[TheoryRow], format: Format) {
             println!("{}", theory::THEORY_CSV_HEADER);
             for r in rows {
                 let v = [
-                    r.mach, r.p_r_bar, r.phi0, r.phi_comp, r.p5_bar, r.t_r, r.k0, r.u_comp, r.v_cf, r.v_sc, r.t_sc,
-                    r.theta_plateau_iso, r.theta_plateau_noniso,
+                    r.mach,
+                    r.p_r_bar,
+                    r.phi0,
+                    r.phi_comp,
+                    r.p5_bar,
+                    r.t_r,
+                    r.k0,
+                    r.u_comp,
+                    r.v_cf,
+                    r.v_sc,
+                    r.t_sc,
+                    r.theta_plateau_iso,
+                    r.theta_plateau_noniso,
                 ];
-                let cells: Vec<String> = v.iter().map(|x| shockbed::output::csv::format_number(*x)).collect();
+                let cells: Vec<String> = v
+                    .iter()
+                    .map(|x| shockbed::output::csv::format_number(*x))
+                    .collect();
                 println!("{},{}", r.case, cells.join(","));
             }
         }
@@ -280,20 +333,35 @@ fn print_theory(rows: &[TheoryRow], format: Format) {
                     v
                 })
                 .collect();
-            println!("{}", serde_json::to_string_pretty(&list).expect("theory rows serialise"));
+            println!(
+                "{}",
+                serde_json::to_string_pretty(&list).expect("theory rows serialise")
+            );
         }
         Format::Text => {
             for r in rows {
-                println!("{}  (Ms = {}, P_r = {} bar, phi0 = {}, phi_comp = {})", r.case, r.mach, r.p_r_bar, r.phi0, r.phi_comp);
+                println!(
+                    "{}  (Ms = {}, P_r = {} bar, phi0 = {}, phi_comp = {})",
+                    r.case, r.mach, r.p_r_bar, r.phi0, r.phi_comp
+                );
                 println!("  P5 (Eq 16)                   {:.4} bar", r.p5_bar);
                 println!("  T_r (Eq 26)                  {:.2} K", r.t_r);
                 println!("  k0 (Eq 13)                   {:.4e} m^2", r.k0);
                 println!("  u_comp (Eq 14)               {:.4} m/s", r.u_comp);
                 println!("  V_CF (Eq 15)                 {:.4} m/s", r.v_cf);
-                println!("  V_sc, t_sc (Eq 20)           {:.4} m/s, {:.4e} s", r.v_sc, r.t_sc);
+                println!(
+                    "  V_sc, t_sc (Eq 20)           {:.4} m/s, {:.4e} s",
+                    r.v_sc, r.t_sc
+                );
                 println!("  theta_plateau iso (Eq 24)    {:.4}", r.theta_plateau_iso);
-                println!("  theta_plateau non-iso (24-25) {:.4}", r.theta_plateau_noniso);
-                println!("  2D area fractions (Eq 21)    phi0 {:.4}, phi_comp {:.4}", r.phi0_2d, r.phi_comp_2d);
+                println!(
+                    "  theta_plateau non-iso (24-25) {:.4}",
+                    r.theta_plateau_noniso
+                );
+                println!(
+                    "  2D area fractions (Eq 21)    phi0 {:.4}, phi_comp {:.4}",
+                    r.phi0_2d, r.phi_comp_2d
+                );
             }
         }
     }

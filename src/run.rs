@@ -41,7 +41,10 @@ pub fn run_case(case: &Case, ctx: &RunContext) -> Result<RunReport> {
     let report = pool.install(|| match case {
         Case::Infiltration(c) => crate::infiltration::run::run(c, ctx),
     })?;
-    output::write_json(&ctx.out_dir.join("summary.json"), &Value::Object(summary(case, &report)))?;
+    output::write_json(
+        &ctx.out_dir.join("summary.json"),
+        &Value::Object(summary(case, &report)),
+    )?;
     Ok(report)
 }
 
@@ -52,7 +55,10 @@ pub fn summary(case: &Case, report: &RunReport) -> Map<String, Value> {
     s.insert("model".into(), case.model().into());
     s.insert("version".into(), env!("CARGO_PKG_VERSION").into());
     s.insert("seed".into(), report.seed.map_or(Value::Null, Value::from));
-    s.insert("wall_seconds".into(), output::json_number(report.wall_seconds));
+    s.insert(
+        "wall_seconds".into(),
+        output::json_number(report.wall_seconds),
+    );
     s.insert("steps".into(), report.steps.into());
     for (k, v) in &report.results {
         s.insert(k.clone(), v.clone());

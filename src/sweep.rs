@@ -26,7 +26,11 @@ pub struct SweepRow {
 /// Runs `infiltration/<case>` for every Table 1 row into `out/<case>/`, in parallel on
 /// `threads` threads; writes `out/sweep.csv` and `out/plots/theta_plateau_vs_phi0.png`.
 /// `overrides` (`--set`) apply to every case.
-pub fn infiltration_table1(out: &Path, overrides: &[String], threads: Option<usize>) -> Result<Vec<SweepRow>> {
+pub fn infiltration_table1(
+    out: &Path,
+    overrides: &[String],
+    threads: Option<usize>,
+) -> Result<Vec<SweepRow>> {
     let rows = theory::table1();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads.unwrap_or(0))
@@ -63,12 +67,25 @@ pub fn infiltration_table1(out: &Path, overrides: &[String], threads: Option<usi
 fn write_outputs(out: &Path, rows: &[SweepRow]) -> Result<()> {
     let mut csv = CsvWriter::create(
         &out.join("sweep.csv"),
-        &["case", "Ms", "phi0", "theta_plateau", "theta_plateau_iso", "theta_plateau_noniso"],
+        &[
+            "case",
+            "Ms",
+            "phi0",
+            "theta_plateau",
+            "theta_plateau_iso",
+            "theta_plateau_noniso",
+        ],
     )?;
     for r in rows.iter().filter(|r| r.theta_plateau.is_some()) {
         csv.labelled_row(
             &[&r.case],
-            &[r.mach, r.phi0, r.theta_plateau.unwrap_or_default(), r.theta_plateau_iso, r.theta_plateau_noniso],
+            &[
+                r.mach,
+                r.phi0,
+                r.theta_plateau.unwrap_or_default(),
+                r.theta_plateau_iso,
+                r.theta_plateau_noniso,
+            ],
         )?;
     }
     csv.finish()?;
@@ -86,21 +103,37 @@ fn write_outputs(out: &Path, rows: &[SweepRow]) -> Result<()> {
     for mach in machs {
         let p_r_of = |phi0: f64| {
             // Interpolate Table 1's measured P_r in φ0 along this Mach number's rows.
-            let rows: Vec<theory::Table1Row> =
-                theory::table1().into_iter().filter(|r| r.mach == mach).collect();
+            let rows: Vec<theory::Table1Row> = theory::table1()
+                .into_iter()
+                .filter(|r| r.mach == mach)
+                .collect();
             interpolate(&rows, phi0, |r| r.p_r_bar * 1e5)
         };
         let phi_comp_of = |phi0: f64| {
-            let rows: Vec<theory::Table1Row> =
-                theory::table1().into_iter().filter(|r| r.mach == mach).collect();
+            let rows: Vec<theory::Table1Row> = theory::table1()
+                .into_iter()
+                .filter(|r| r.mach == mach)
+                .collect();
             interpolate(&rows, phi0, |r| r.phi_comp)
         };
-        let phis: Vec<f64> = rows.iter().filter(|r| r.mach == mach).map(|r| r.phi0).collect();
-        let (lo, hi) = phis.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &p| (a.min(p), b.max(p)));
+        let phis: Vec<f64> = rows
+            .iter()
+            .filter(|r| r.mach == mach)
+            .map(|r| r.phi0)
+            .collect();
+        let (lo, hi) = phis
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &p| {
+                (a.min(p), b.max(p))
+            });
         let curve = |iso: bool| -> Vec<(f64, f64)> {
             (0..=50)
                 .map(|k| {
-                    let phi0 = if hi > lo { lo + (hi - lo) * k as f64 / 50.0 } else { lo };
+                    let phi0 = if hi > lo {
+                        lo + (hi - lo) * k as f64 / 50.0
+                    } else {
+                        lo
+                    };
                     let c = theory::PaperConstants::default();
                     let (p_r, phi_c) = (p_r_of(phi0), phi_comp_of(phi0));
                     let th = if iso {
@@ -114,8 +147,16 @@ fn write_outputs(out: &Path, rows: &[SweepRow]) -> Result<()> {
                 .collect()
         };
         if hi > lo {
-            chart.series.push(Series::new(format!("Eq 24 isothermal, Ms = {mach}"), curve(true), Style::Line));
-            chart.series.push(Series::new(format!("Eq 24-25 non-isothermal, Ms = {mach}"), curve(false), Style::Dashed));
+            chart.series.push(Series::new(
+                format!("Eq 24 isothermal, Ms = {mach}"),
+                curve(true),
+                Style::Line,
+            ));
+            chart.series.push(Series::new(
+                format!("Eq 24-25 non-isothermal, Ms = {mach}"),
+                curve(false),
+                Style::Dashed,
+            ));
         }
         chart.series.push(Series::new(
             format!("single-phase solver, Ms = {mach}"),
@@ -130,11 +171,17 @@ fn write_outputs(out: &Path, rows: &[SweepRow]) -> Result<()> {
 }
 
 /// Piecewise-linear interpolation of `value` over rows sorted by φ0.
-fn interpolate(rows: &[theory::Table1Row], phi0: f64, value: impl Fn(&theory::Table1Row) -> f64) -> f64 {
+fn interpolate(
+    rows: &[theory::Table1Row],
+    phi0: f64,
+    value: impl Fn(&theory::Table1Row) -> f64,
+) -> f64 {
     let mut pts: Vec<(f64, f64)> = rows.iter().map(|r| (r.phi0, value(r))).collect();
     pts.sort_by(|a, b| a.0.total_cmp(&b.0));
     match pts.windows(2).find(|w| phi0 <= w[1].0) {
-        Some(w) if w[1].0 > w[0].0 => w[0].1 + (phi0 - w[0].0) / (w[1].0 - w[0].0) * (w[1].1 - w[0].1),
+        Some(w) if w[1].0 > w[0].0 => {
+            w[0].1 + (phi0 - w[0].0) / (w[1].0 - w[0].0) * (w[1].1 - w[0].1)
+        }
         _ => pts.last().map_or(0.0, |p| p.1),
     }
 }
@@ -147,7 +194,9 @@ pub fn check_model(model: &str, over: &str) -> std::result::Result<(), CaseError
         )));
     }
     if over != "table1" {
-        return Err(CaseError::Argument(format!("--over {over}: allowed: table1")));
+        return Err(CaseError::Argument(format!(
+            "--over {over}: allowed: table1"
+        )));
     }
     Ok(())
 }

@@ -51,7 +51,14 @@ pub fn plateau_isothermal(phi0: f64, phi_comp: f64, p0: f64, p_r: f64) -> f64 {
 }
 
 /// Eqs. 24-25: non-isothermal plateau, with T_tail = (T_r − T0) θ_iso + T0.
-pub fn plateau_nonisothermal(phi0: f64, phi_comp: f64, p0: f64, p_r: f64, t_r: f64, t0: f64) -> f64 {
+pub fn plateau_nonisothermal(
+    phi0: f64,
+    phi_comp: f64,
+    p0: f64,
+    p_r: f64,
+    t_r: f64,
+    t0: f64,
+) -> f64 {
     let theta_iso = plateau_isothermal(phi0, phi_comp, p0, p_r);
     let t_tail = (t_r - t0) * theta_iso + t0;
     plateau(phi0, phi_comp, t_tail / t0, p0, p_r)
@@ -149,7 +156,11 @@ pub fn table1() -> Vec<Table1Row> {
             continue;
         }
         let f: Vec<&str> = line.split(',').collect();
-        let num = |i: usize| f[i].trim().parse::<f64>().expect("data/table1.csv is well formed");
+        let num = |i: usize| {
+            f[i].trim()
+                .parse::<f64>()
+                .expect("data/table1.csv is well formed")
+        };
         let row = Table1Row {
             case: f[1].to_string(),
             mach: num(2),

@@ -136,7 +136,7 @@ impl Default for Numerics {
             dt: 1e-7,
             adaptive: false,
             advection: Advection::Corrected,
-            newton_tolerance: 1e-12,
+            newton_tolerance: 1e-10,
         }
     }
 }
@@ -186,6 +186,25 @@ impl InfiltrationCase {
         }
     }
 
+    /// What the closed-form theory needs, with this case's gas and column.
+    pub fn theory_inputs(&self) -> crate::theory::TheoryInputs {
+        crate::theory::TheoryInputs {
+            mach: self.shock.mach,
+            p_r: self.face_pressure(),
+            phi0: self.column.phi0,
+            phi_comp: self.column.phi_comp,
+            constants: crate::theory::PaperConstants {
+                p0: self.gas.p0,
+                t0: self.gas.t0,
+                gamma: self.gas.gamma,
+                mu: self.gas.mu,
+                d_p: self.column.d_p,
+                rho_p: self.column.rho_p,
+                length: self.column.length,
+            },
+        }
+    }
+
     /// Number of node intervals L/Δx.
     pub fn intervals(&self) -> usize {
         (self.column.length / self.numerics.dx).round() as usize
@@ -199,7 +218,11 @@ impl Validate for InfiltrationCase {
         }
         self.gas.validate()?;
         if !(self.shock.mach > 1.0 && self.shock.mach.is_finite()) {
-            return Err(Invalid::new("shock.mach", self.shock.mach, "must be above 1 (a shock)"));
+            return Err(Invalid::new(
+                "shock.mach",
+                self.shock.mach,
+                "must be above 1 (a shock)",
+            ));
         }
         if let Some(bar) = self.shock.p_r_bar {
             if !(bar * 1e5 > self.gas.p0 && bar.is_finite()) {
@@ -232,14 +255,20 @@ impl Validate for InfiltrationCase {
             return Err(Invalid::new(
                 "numerics.dx",
                 n.dx,
-                format!("must give at least 4 intervals over column.length ({})", c.length),
+                format!(
+                    "must give at least 4 intervals over column.length ({})",
+                    c.length
+                ),
             ));
         }
         if (intervals - intervals.round()).abs() > 1e-6 * intervals {
             return Err(Invalid::new(
                 "numerics.dx",
                 n.dx,
-                format!("must divide column.length ({}) into whole intervals", c.length),
+                format!(
+                    "must divide column.length ({}) into whole intervals",
+                    c.length
+                ),
             ));
         }
         if !c.rigid && n.dx > self.front.width {
@@ -259,7 +288,10 @@ impl Validate for InfiltrationCase {
                 return Err(Invalid::new(
                     "output.times",
                     t,
-                    format!("each time must lie in (0, time.t_end = {}]", self.time.t_end),
+                    format!(
+                        "each time must lie in (0, time.t_end = {}]",
+                        self.time.t_end
+                    ),
                 ));
             }
         }

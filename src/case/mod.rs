@@ -70,7 +70,11 @@ pub struct Invalid {
 }
 
 impl Invalid {
-    pub fn new(key: impl Into<String>, value: impl fmt::Display, allowed: impl Into<String>) -> Self {
+    pub fn new(
+        key: impl Into<String>,
+        value: impl fmt::Display,
+        allowed: impl Into<String>,
+    ) -> Self {
         Invalid {
             key: key.into(),
             value: value.to_string(),
@@ -90,7 +94,11 @@ pub fn require_open(key: &str, value: f64, lo: f64, hi: f64) -> Result<(), Inval
     if value > lo && value < hi && value.is_finite() {
         Ok(())
     } else {
-        Err(Invalid::new(key, value, format!("must lie in ({lo}, {hi})")))
+        Err(Invalid::new(
+            key,
+            value,
+            format!("must lie in ({lo}, {hi})"),
+        ))
     }
 }
 
@@ -172,7 +180,11 @@ pub fn load(source: &Source, overrides: &[String]) -> Result<Case, CaseError> {
             return Err(invalid_at(
                 source,
                 &overridden,
-                Invalid::new("model", other, format!("must be one of {}", MODELS.join(", "))),
+                Invalid::new(
+                    "model",
+                    other,
+                    format!("must be one of {}", MODELS.join(", ")),
+                ),
             ));
         }
         None => {
@@ -194,7 +206,11 @@ pub fn load(source: &Source, overrides: &[String]) -> Result<Case, CaseError> {
             } else {
                 allowed
             };
-            Err(invalid_at(source, &overridden, Invalid::new("model", format!("\"{other}\""), allowed)))
+            Err(invalid_at(
+                source,
+                &overridden,
+                Invalid::new("model", format!("\"{other}\""), allowed),
+            ))
         }
     }
 }
@@ -209,13 +225,16 @@ fn parse_model<T: DeserializeOwned + Validate>(
     let parsed: Result<T, String> = if overridden.is_empty() {
         toml::from_str(&source.text).map_err(|e| e.to_string())
     } else {
-        table.try_into().map_err(|e: toml::de::Error| format!("{e} (after --set)"))
+        table
+            .try_into()
+            .map_err(|e: toml::de::Error| format!("{e} (after --set)"))
     };
     let case = parsed.map_err(|message| CaseError::Syntax {
         origin: source.origin.clone(),
         message: with_suggestion(message),
     })?;
-    case.validate().map_err(|invalid| invalid_at(source, overridden, invalid))?;
+    case.validate()
+        .map_err(|invalid| invalid_at(source, overridden, invalid))?;
     Ok(case)
 }
 

@@ -4,7 +4,10 @@ use super::CaseError;
 
 /// Applies every `KEY=VALUE` to `table`; returns the keys set. A value is read as TOML
 /// (`0.55`, `true`, `[1e-3, 2e-3]`, `"hllc"`), or as a bare string if it is not TOML.
-pub(super) fn apply(table: &mut toml::Table, assignments: &[String]) -> Result<Vec<String>, CaseError> {
+pub(super) fn apply(
+    table: &mut toml::Table,
+    assignments: &[String],
+) -> Result<Vec<String>, CaseError> {
     let mut keys = Vec::new();
     for assignment in assignments {
         let fail = |reason: &str| CaseError::Override {
@@ -53,7 +56,11 @@ mod tests {
         let mut t: toml::Table = toml::from_str("[column]\nphi0 = 0.5\n").unwrap();
         let keys = apply(
             &mut t,
-            &["column.phi0=0.55".into(), "numerics.scheme=implicit".into(), "output.times=[1e-3]".into()],
+            &[
+                "column.phi0=0.55".into(),
+                "numerics.scheme=implicit".into(),
+                "output.times=[1e-3]".into(),
+            ],
         )
         .unwrap();
         assert_eq!(keys, ["column.phi0", "numerics.scheme", "output.times"]);

@@ -106,7 +106,11 @@ impl Column {
         let shape = |x: f64, t: f64| front.shape(x, t);
         for i in first..last {
             let x = problem.x(i);
-            self.shape_old[i] = if shift { self.shape_new[i] } else { shape(x, self.t_old) };
+            self.shape_old[i] = if shift {
+                self.shape_new[i]
+            } else {
+                shape(x, self.t_old)
+            };
             self.shape_new[i] = shape(x, self.t_new);
             let old = front.porosity_from_shape(self.shape_old[i]);
             let new = front.porosity_from_shape(self.shape_new[i]);
@@ -123,7 +127,11 @@ impl Column {
             return;
         }
         let (dt, dx) = (self.dt, problem.dx);
-        let at_face = if self.t_face == self.t_old { &self.shape_old } else { &self.shape_new };
+        let at_face = if self.t_face == self.t_old {
+            &self.shape_old
+        } else {
+            &self.shape_new
+        };
         let node = |i: usize| {
             let s = at_face[i];
             let eps = front.porosity_from_shape(s);
@@ -136,9 +144,8 @@ impl Column {
             let k_face = 2.0 * left.1 * right.1 / (left.1 + right.1);
             let up_face = 0.5 * (left.2 + right.2);
             self.diffusion[f] = dt * k_face / (problem.mu * dx * dx);
-            self.advection[f] = -problem.advection_sign * dt * eps_face
-                * (up_face - front.compacted_velocity)
-                / dx;
+            self.advection[f] =
+                -problem.advection_sign * dt * eps_face * (up_face - front.compacted_velocity) / dx;
             left = right;
         }
     }
@@ -150,7 +157,8 @@ mod tests {
     use crate::case::InfiltrationCase;
 
     fn problem() -> Problem {
-        let case: InfiltrationCase = toml::from_str("name = \"t\"\nmodel = \"infiltration\"\n").unwrap();
+        let case: InfiltrationCase =
+            toml::from_str("name = \"t\"\nmodel = \"infiltration\"\n").unwrap();
         Problem::from_case(&case)
     }
 

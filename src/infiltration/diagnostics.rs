@@ -34,7 +34,8 @@ pub fn gas_velocity(problem: &Problem, pressure: &[f64], t: f64) -> Vec<f64> {
             };
             let x = problem.x(i);
             let eps = problem.front.porosity(x, t);
-            problem.front.particle_velocity(x, t) - problem.permeability(eps) / (eps * problem.mu) * gradient
+            problem.front.particle_velocity(x, t)
+                - problem.permeability(eps) / (eps * problem.mu) * gradient
         })
         .collect()
 }

@@ -3,21 +3,34 @@
 
 use super::column::Column;
 
-/// Result of one explicit step.
+/// The stability number of a step: max_i r_i with
+/// r_i = Δt (k_{i+½}P_{i+½} + k_{i−½}P_{i−½}) / (μ ε_i Δx²); the step is stable when ≤ 1.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct StepCheck {
-    /// max_i r_i, r_i = Δt (k_{i+½}P_{i+½} + k_{i−½}P_{i−½}) / (μ ε_i Δx²); stable when ≤ 1.
-    pub stability: f64,
+pub struct Stability {
+    pub number: f64,
     /// Node where it is largest.
     pub node: usize,
+}
+
+/// The stability number of the step from `p` over the first `faces` faces (a scalar pass:
+/// the step itself only flags r_i > 1, which is cheaper than a maximum).
+pub fn stability(column: &Column, p: &[f64], faces: usize) -> Stability {
+    let faces = faces.clamp(1, column.diffusion.len());
+    let d = &column.diffusion;
+    let conductance = |f: usize| 0.5 * d[f] * (p[f] + p[f + 1]);
+    (1..faces)
+        .map(|i| ((conductance(i) + conductance(i - 1)) * column.inv_porosity_old[i], i))
+        .fold(Stability { number: 0.0, node: 0 }, |best, (r, i)| {
+            if r > best.number { Stability { number: r, node: i } } else { best }
+        })
 }
 
 /// One explicit step over the first `faces` faces: writes P^{j+1} of nodes 1..faces into
 /// `p_new` from `p` (node 0 copied), using the coefficients in `column`; `flux` and
 /// `conductance` are face-sized scratch buffers. Nodes from `faces` on are left alone: the
 /// caller passes every face, or only those up to where P = P0 and the coefficients take their
-/// far-ahead values, beyond which the update is the identity. Returns the stability number of
-/// the step (the caller rejects the step if it exceeds 1).
+/// far-ahead values, beyond which the update is the identity. Returns whether any node's
+/// stability number r_i exceeds 1 (the caller then rejects the step; see [`stability`]).
 pub fn step(
     column: &Column,
     p: &[f64],
@@ -25,7 +38,7 @@ pub fn step(
     flux: &mut [f64],
     conductance: &mut [f64],
     faces: usize,
-) -> StepCheck {
+) -> bool {
     #[cfg(target_arch = "x86_64")]
     {
         if std::is_x86_feature_detected!("avx512f") {
@@ -42,25 +55,42 @@ pub fn step(
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
-unsafe fn step_avx512(c: &Column, p: &[f64], p_new: &mut [f64], flux: &mut [f64], g: &mut [f64], faces: usize) -> StepCheck {
+unsafe fn step_avx512(
+    c: &Column,
+    p: &[f64],
+    p_new: &mut [f64],
+    flux: &mut [f64],
+    g: &mut [f64],
+    faces: usize,
+) -> bool {
     step_generic(c, p, p_new, flux, g, faces)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn step_avx2(c: &Column, p: &[f64], p_new: &mut [f64], flux: &mut [f64], g: &mut [f64], faces: usize) -> StepCheck {
+unsafe fn step_avx2(
+    c: &Column,
+    p: &[f64],
+    p_new: &mut [f64],
+    flux: &mut [f64],
+    g: &mut [f64],
+    faces: usize,
+) -> bool {
     step_generic(c, p, p_new, flux, g, faces)
 }
-
-/// Lanes of the stability-number maximum (a fixed count, so the result does not depend on
-/// the instruction set: max is exact and order-free).
-const LANES: usize = 8;
 
 /// The kernel, written once; the wrappers above compile it for wider vector units. No
 /// branches, divisions or allocation in the loops; identical results on every path
 /// (no fused multiply-add is formed).
 #[inline(always)]
-fn step_generic(c: &Column, p: &[f64], p_new: &mut [f64], flux: &mut [f64], g: &mut [f64], faces: usize) -> StepCheck {
+fn step_generic(
+    c: &Column,
+    p: &[f64],
+    p_new: &mut [f64],
+    flux: &mut [f64],
+    g: &mut [f64],
+    faces: usize,
+) -> bool {
     let faces = faces.clamp(1, c.diffusion.len());
     let (d, a) = (&c.diffusion[..faces], &c.advection[..faces]);
     let (flux, g) = (&mut flux[..faces], &mut g[..faces]);
@@ -84,30 +114,12 @@ fn step_generic(c: &Column, p: &[f64], p_new: &mut [f64], flux: &mut [f64], g: &
     for i in 0..interior {
         out[i] = ratio[i] * p_mid[i] + inv_new[i] * (f_right[i] - f_left[i]);
     }
-    let mut lane_max = [0.0f64; LANES];
-    let chunks = interior / LANES;
-    for chunk in 0..chunks {
-        let base = chunk * LANES;
-        for l in 0..LANES {
-            let i = base + l;
-            let r = (g_right[i] + g_left[i]) * inv_old[i];
-            // A select, not f64::max: it vectorises (NaN is caught by the positivity check).
-            lane_max[l] = if r > lane_max[l] { r } else { lane_max[l] };
-        }
-    }
-    for i in chunks * LANES..interior {
+    // Counting, not a maximum: compare-and-add vectorises, a floating max does not.
+    let mut exceeded = 0usize;
+    for i in 0..interior {
         let r = (g_right[i] + g_left[i]) * inv_old[i];
-        lane_max[0] = if r > lane_max[0] { r } else { lane_max[0] };
+        exceeded += usize::from(r > 1.0);
     }
     p_new[0] = p[0];
-    let stability = lane_max.iter().fold(0.0f64, |m, &v| m.max(v));
-    // Locating the node costs a pass only when the step is refused.
-    let node = if stability > 1.0 {
-        (1..faces)
-            .find(|&i| (g[i] + g[i - 1]) * c.inv_porosity_old[i] == stability)
-            .unwrap_or(1)
-    } else {
-        0
-    };
-    StepCheck { stability, node }
+    exceeded > 0
 }

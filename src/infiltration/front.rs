@@ -108,7 +108,7 @@ mod tests {
         };
         let t = 1e-3;
         assert!((f.particle_velocity(f.tail(t), t) / 10.0 - 0.95).abs() < 2e-4);
-        assert_eq!(f.porosity(f.position(t) - 1.0, t), 0.324);
+        assert!((f.porosity(f.position(t) - 1.0, t) - 0.324).abs() < 1e-15);
         assert_eq!(f.particle_velocity(f.position(t) + 1.0, t), 0.0);
         assert_eq!(f.particle_velocity(f.position(t) - 1.0, t), 10.0);
     }

@@ -40,7 +40,14 @@ pub const MAX_ITERATIONS: usize = 50;
 
 /// One backward-Euler step: `p_old` at t^n, `p` holds the initial guess and returns P^{n+1}
 /// (boundary nodes left as given). Converged when max|δP| ≤ `tolerance` · `p_scale`.
-pub fn step(column: &Column, p_old: &[f64], p: &mut [f64], work: &mut Workspace, tolerance: f64, p_scale: f64) -> NewtonOutcome {
+pub fn step(
+    column: &Column,
+    p_old: &[f64],
+    p: &mut [f64],
+    work: &mut Workspace,
+    tolerance: f64,
+    p_scale: f64,
+) -> NewtonOutcome {
     let faces = column.diffusion.len();
     let (d, c) = (&column.diffusion, &column.advection);
     let mut update = f64::INFINITY;
@@ -49,27 +56,42 @@ pub fn step(column: &Column, p_old: &[f64], p: &mut [f64], work: &mut Workspace,
             let (pl, pm, pr) = (p[i - 1], p[i], p[i + 1]);
             let flux_right = 0.5 * (d[i] * (pr * pr - pm * pm) + c[i] * (pm + pr));
             let flux_left = 0.5 * (d[i - 1] * (pm * pm - pl * pl) + c[i - 1] * (pl + pm));
-            work.rhs[i] = -(column.porosity_new[i] * pm - column.porosity_old[i] * p_old[i]
+            work.rhs[i] = -(column.porosity_new[i] * pm
+                - column.porosity_old[i] * p_old[i]
                 - (flux_right - flux_left));
-            work.diag[i] = column.porosity_new[i] + d[i] * pm - 0.5 * c[i] + d[i - 1] * pm + 0.5 * c[i - 1];
+            work.diag[i] =
+                column.porosity_new[i] + d[i] * pm - 0.5 * c[i] + d[i - 1] * pm + 0.5 * c[i - 1];
             work.upper[i] = -(d[i] * pr + 0.5 * c[i]);
             work.lower[i] = -d[i - 1] * pl + 0.5 * c[i - 1];
         }
         // Dirichlet nodes 0 and `faces` do not move: drop their couplings.
         work.lower[1] = 0.0;
         work.upper[faces - 1] = 0.0;
-        thomas(&mut work.lower[1..faces], &mut work.diag[1..faces], &mut work.upper[1..faces], &mut work.rhs[1..faces]);
+        thomas(
+            &mut work.lower[1..faces],
+            &mut work.diag[1..faces],
+            &mut work.upper[1..faces],
+            &mut work.rhs[1..faces],
+        );
         update = 0.0;
-        for i in 1..faces {
-            p[i] += work.rhs[i];
-            update = update.max(work.rhs[i].abs());
+        for (pressure, delta) in p[1..faces].iter_mut().zip(&work.rhs[1..faces]) {
+            *pressure += delta;
+            update = update.max(delta.abs());
         }
         update /= p_scale;
         if update <= tolerance {
-            return NewtonOutcome { iterations: iteration, update, converged: true };
+            return NewtonOutcome {
+                iterations: iteration,
+                update,
+                converged: true,
+            };
         }
     }
-    NewtonOutcome { iterations: MAX_ITERATIONS, update, converged: false }
+    NewtonOutcome {
+        iterations: MAX_ITERATIONS,
+        update,
+        converged: false,
+    }
 }
 
 /// Solves a tridiagonal system in place (Thomas algorithm); the solution replaces `rhs`.
@@ -95,7 +117,12 @@ mod tests {
     fn thomas_solves_a_tridiagonal_system() {
         // A = tridiag(-1, 4, -2), x = (1, 2, 3, 4); b = A x.
         let x = [1.0, 2.0, 3.0, 4.0];
-        let mut b = [4.0 * 1.0 - 2.0 * 2.0, -1.0 + 8.0 - 6.0, -2.0 + 12.0 - 8.0, -3.0 + 16.0];
+        let mut b = [
+            4.0 * 1.0 - 2.0 * 2.0,
+            -1.0 + 8.0 - 6.0,
+            -2.0 + 12.0 - 8.0,
+            -3.0 + 16.0,
+        ];
         let (mut lo, mut di, mut up) = ([-1.0; 4], [4.0; 4], [-2.0; 4]);
         thomas(&mut lo, &mut di, &mut up, &mut b);
         for (a, e) in b.iter().zip(x) {

@@ -111,7 +111,11 @@ fn write_profile(out: &mut CsvWriter, problem: &Problem, sim: &Simulation) -> Re
             uf,
         ])?;
     }
-    Ok(Snapshot { t, theta, gas_velocity: u_f })
+    Ok(Snapshot {
+        t,
+        theta,
+        gas_velocity: u_f,
+    })
 }
 
 /// The rigid column's reference: Morrison's similarity solution and its diffusivity D_r.
@@ -141,18 +145,36 @@ fn results(
     let steady = (!c.rigid)
         .then(|| diagnostics::steady_plateau(plateau_history, window_end))
         .flatten();
-    r.insert("theta_plateau".into(), steady.map_or(Value::Null, json_number));
+    r.insert(
+        "theta_plateau".into(),
+        steady.map_or(Value::Null, json_number),
+    );
     let p_r = problem.p_r;
     let t_r = theory::reflected_temperature(case.shock.mach, case.gas.gamma, case.gas.t0);
     r.insert(
         "theta_plateau_eq24_iso".into(),
-        json_number(theory::plateau_isothermal(c.phi0, c.phi_comp, case.gas.p0, p_r)),
+        json_number(theory::plateau_isothermal(
+            c.phi0,
+            c.phi_comp,
+            case.gas.p0,
+            p_r,
+        )),
     );
     r.insert(
         "theta_plateau_eq24_noniso".into(),
-        json_number(theory::plateau_nonisothermal(c.phi0, c.phi_comp, case.gas.p0, p_r, t_r, case.gas.t0)),
+        json_number(theory::plateau_nonisothermal(
+            c.phi0,
+            c.phi_comp,
+            case.gas.p0,
+            p_r,
+            t_r,
+            case.gas.t0,
+        )),
     );
-    r.insert("x_cf_final".into(), json_number(problem.front.position(t_end)));
+    r.insert(
+        "x_cf_final".into(),
+        json_number(problem.front.position(t_end)),
+    );
     r.insert("dt".into(), json_number(sim.dt));
     r.insert("dx".into(), json_number(problem.dx));
     r.insert(
@@ -164,16 +186,28 @@ fn results(
         .into(),
     );
     r.insert("P_r".into(), json_number(p_r));
-    r.insert("u_comp".into(), json_number(problem.front.compacted_velocity));
+    r.insert(
+        "u_comp".into(),
+        json_number(problem.front.compacted_velocity),
+    );
     r.insert(
         "V_CF".into(),
         json_number(problem.front.relative_speed + problem.front.compacted_velocity),
     );
     r.insert("t_valid_end".into(), json_number(window_end));
-    r.insert("front_reached_end".into(), (window_end < case.time.t_end).into());
+    r.insert(
+        "front_reached_end".into(),
+        (window_end < case.time.t_end).into(),
+    );
     match case.numerics.scheme {
-        Scheme::Explicit => r.insert("max_stability_number".into(), json_number(sim.max_stability)),
-        Scheme::Implicit => r.insert("max_newton_iterations".into(), sim.max_newton_iterations.into()),
+        Scheme::Explicit => r.insert(
+            "max_stability_number".into(),
+            json_number(sim.max_stability),
+        ),
+        Scheme::Implicit => r.insert(
+            "max_newton_iterations".into(),
+            sim.max_newton_iterations.into(),
+        ),
     };
     if c.rigid {
         let reference = similarity_reference(problem);
@@ -181,12 +215,16 @@ fn results(
             .iter()
             .filter(|s| similarity_applies(problem, &reference, s.t))
             .flat_map(|s| {
-                s.theta.iter().enumerate().map(|(i, th)| {
-                    (th - reference.0.theta(problem.x(i), s.t, reference.1)).abs()
-                })
+                s.theta
+                    .iter()
+                    .enumerate()
+                    .map(|(i, th)| (th - reference.0.theta(problem.x(i), s.t, reference.1)).abs())
             })
             .fold(None, |m: Option<f64>, e| Some(m.map_or(e, |m| m.max(e))));
-        r.insert("similarity_max_abs_error".into(), error.map_or(Value::Null, json_number));
+        r.insert(
+            "similarity_max_abs_error".into(),
+            error.map_or(Value::Null, json_number),
+        );
     }
     r
 }
@@ -219,7 +257,10 @@ fn write_plots(
             chi.iter().copied().zip(s.theta.iter().copied()).collect(),
             Style::Line,
         ));
-        if let Some(reference) = reference.as_ref().filter(|r| similarity_applies(problem, r, s.t)) {
+        if let Some(reference) = reference
+            .as_ref()
+            .filter(|r| similarity_applies(problem, r, s.t))
+        {
             theta.series.push(Series::new(
                 format!("similarity, {}", time_label(s.t)),
                 (0..=n)
@@ -263,10 +304,17 @@ fn write_plots(
             series: vec![
                 Series::new(
                     "solver",
-                    plateau_history.iter().map(|&(t, th)| (t * 1e3, th)).collect(),
+                    plateau_history
+                        .iter()
+                        .map(|&(t, th)| (t * 1e3, th))
+                        .collect(),
                     Style::Line,
                 ),
-                Series::new("Eq 24, isothermal", vec![(t0, eq24), (t1, eq24)], Style::Dashed),
+                Series::new(
+                    "Eq 24, isothermal",
+                    vec![(t0, eq24), (t1, eq24)],
+                    Style::Dashed,
+                ),
                 Series::new(
                     "end of the valid window",
                     vec![(window_end, 0.0), (window_end, 1.0)],

@@ -140,7 +140,10 @@ mod tests {
         let sim = Similarity::new(far);
         for s in [0.1, 0.5, 1.0, 2.0, 3.0] {
             let theta = (sim.g(s) - far) / (1.0 - far);
-            assert!((theta - libm::erfc(s / 2.0)).abs() < 2e-3, "s = {s}: {theta}");
+            assert!(
+                (theta - libm::erfc(s / 2.0)).abs() < 2e-3,
+                "s = {s}: {theta}"
+            );
         }
     }
 

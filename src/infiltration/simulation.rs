@@ -8,6 +8,10 @@ use super::Problem;
 use super::column::Column;
 use super::{explicit, implicit};
 
+/// Steps between samples of the stability number for `max_stability` (every step is still
+/// checked against the limit).
+const STABILITY_SAMPLE: u64 = 64;
+
 /// Pressure on the nodes at time `t`, and what it takes to advance it.
 #[derive(Debug, Clone)]
 pub struct Simulation {
@@ -21,7 +25,7 @@ pub struct Simulation {
     pub pressure: Vec<f64>,
     /// Steps taken.
     pub steps: u64,
-    /// Largest explicit stability number met so far.
+    /// Largest explicit stability number met so far (sampled every 64 steps).
     pub max_stability: f64,
     /// Most Newton iterations one implicit step needed.
     pub max_newton_iterations: usize,
@@ -94,8 +98,13 @@ impl Simulation {
         self.steps += 1;
         self.steps_since_base += 1;
         let (t, t_next) = (self.time(), self.next_time());
-        self.column
-            .advance(&self.problem, self.dt, t, t_next, face_time(self.scheme, t, t_next));
+        self.column.advance(
+            &self.problem,
+            self.dt,
+            t,
+            t_next,
+            face_time(self.scheme, t, t_next),
+        );
         Ok(())
     }
 
@@ -119,7 +128,9 @@ impl Simulation {
     fn step_explicit(&mut self) -> Result<()> {
         loop {
             let faces = self.active_faces();
-            let check = explicit::step(
+            let sample = (self.steps % STABILITY_SAMPLE == 0)
+                .then(|| explicit::stability(&self.column, &self.pressure, faces).number);
+            let exceeded = explicit::step(
                 &self.column,
                 &self.pressure,
                 &mut self.scratch,
@@ -127,12 +138,13 @@ impl Simulation {
                 &mut self.conductance,
                 faces,
             );
-            if check.stability <= 1.0 {
-                self.max_stability = self.max_stability.max(check.stability);
+            if !exceeded {
+                self.max_stability = self.max_stability.max(sample.unwrap_or(0.0));
                 std::mem::swap(&mut self.pressure, &mut self.scratch);
                 self.track_disturbance(faces);
                 return Ok(());
             }
+            let check = explicit::stability(&self.column, &self.pressure, faces);
             let t = self.time();
             if !self.adaptive {
                 return Err(Error::Case(CaseError::Limit {
@@ -143,9 +155,9 @@ impl Simulation {
                             "the explicit scheme is unstable here (stability number r = {:.3} > 1 at t = {t:.4e} s, x = {:.4} m); \
                              the limit is numerics.dt <= {:.3e} s. Use a smaller numerics.dt, numerics.adaptive = true, \
                              or numerics.scheme = \"implicit\"",
-                            check.stability,
+                            check.number,
                             self.problem.x(check.node),
-                            self.dt / check.stability
+                            self.dt / check.number
                         ),
                     ),
                 }));
@@ -161,7 +173,11 @@ impl Simulation {
     }
 
     fn step_implicit(&mut self) -> Result<()> {
-        self.scratch.copy_from_slice(&self.pressure);
+        // Initial guess: linear extrapolation 2Pⁿ − Pⁿ⁻¹ (scratch holds Pⁿ⁻¹, or Pⁿ at the
+        // start); it saves Newton iterations where the front moves steadily.
+        for (guess, &p) in self.scratch.iter_mut().zip(&self.pressure) {
+            *guess = 2.0 * p - *guess;
+        }
         let outcome = implicit::step(
             &self.column,
             &self.pressure,
@@ -187,7 +203,11 @@ impl Simulation {
 
     /// Stops the run if any pressure is non-finite or not positive, naming where and when.
     pub fn check_physical(&self) -> Result<()> {
-        match self.pressure.iter().position(|p| !(p.is_finite() && *p > 0.0)) {
+        match self
+            .pressure
+            .iter()
+            .position(|p| !(p.is_finite() && *p > 0.0))
+        {
             None => Ok(()),
             Some(i) => Err(Error::Unstable {
                 t: self.time(),

@@ -77,7 +77,16 @@ mod tests {
 
     #[test]
     fn numbers_round_trip() {
-        for v in [0.0, 1e-7, 0.5, 123.456, 6.03e5, -2.5e-12, 1e300, f64::MIN_POSITIVE] {
+        for v in [
+            0.0,
+            1e-7,
+            0.5,
+            123.456,
+            6.03e5,
+            -2.5e-12,
+            1e300,
+            f64::MIN_POSITIVE,
+        ] {
             assert_eq!(format_number(v).parse::<f64>().unwrap(), v);
         }
         assert_eq!(format_number(1e-7), "1e-7");

@@ -58,11 +58,17 @@ fn register_embedded_font() {
 fn extent(values: impl Iterator<Item = f64>) -> (f64, f64) {
     let (lo, hi) = values
         .filter(|v| v.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)));
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+            (lo.min(v), hi.max(v))
+        });
     if !lo.is_finite() {
         return (0.0, 1.0);
     }
-    let pad = if hi > lo { 0.04 * (hi - lo) } else { 0.5 * lo.abs().max(1e-12) };
+    let pad = if hi > lo {
+        0.04 * (hi - lo)
+    } else {
+        0.5 * lo.abs().max(1e-12)
+    };
     (lo - pad, hi + pad)
 }
 
@@ -76,8 +82,12 @@ fn draw(path: &Path, chart: &Chart) -> std::result::Result<(), Box<dyn std::erro
     let root = BitMapBackend::new(path, (900, 600)).into_drawing_area();
     root.fill(&WHITE)?;
     let points = || chart.series.iter().flat_map(|s| s.points.iter());
-    let x_range = chart.x_range.unwrap_or_else(|| extent(points().map(|p| p.0)));
-    let y_range = chart.y_range.unwrap_or_else(|| extent(points().map(|p| p.1)));
+    let x_range = chart
+        .x_range
+        .unwrap_or_else(|| extent(points().map(|p| p.0)));
+    let y_range = chart
+        .y_range
+        .unwrap_or_else(|| extent(points().map(|p| p.1)));
     let mut ctx = ChartBuilder::on(&root)
         .caption(&chart.title, ("sans-serif", 24))
         .margin(16)
@@ -92,15 +102,21 @@ fn draw(path: &Path, chart: &Chart) -> std::result::Result<(), Box<dyn std::erro
         .draw()?;
     for (i, s) in chart.series.iter().enumerate() {
         let color = Palette99::pick(i).to_rgba();
-        let pts = s.points.iter().copied().filter(|p| p.0.is_finite() && p.1.is_finite());
+        let pts = s
+            .points
+            .iter()
+            .copied()
+            .filter(|p| p.0.is_finite() && p.1.is_finite());
         let drawn = match s.style {
             Style::Line => ctx.draw_series(LineSeries::new(pts, color.stroke_width(2)))?,
-            Style::Dashed => ctx.draw_series(DashedLineSeries::new(pts, 8, 5, color.stroke_width(2)))?,
+            Style::Dashed => {
+                ctx.draw_series(DashedLineSeries::new(pts, 8, 5, color.stroke_width(2)))?
+            }
             Style::Markers => ctx.draw_series(pts.map(|p| Circle::new(p, 4, color.filled())))?,
         };
-        drawn
-            .label(s.label.as_str())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(3)));
+        drawn.label(s.label.as_str()).legend(move |(x, y)| {
+            PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(3))
+        });
     }
     ctx.configure_series_labels()
         .background_style(WHITE.mix(0.85))

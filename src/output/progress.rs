@@ -19,7 +19,11 @@ impl Progress {
     /// A bar over `total` units, hidden entirely when `quiet`.
     pub fn new(total: u64, label: &str, quiet: bool) -> Progress {
         if quiet {
-            return Progress { bar: None, log: None, total };
+            return Progress {
+                bar: None,
+                log: None,
+                total,
+            };
         }
         if std::io::stderr().is_terminal() {
             let bar = ProgressBar::new(total);
@@ -31,7 +35,11 @@ impl Progress {
                 .progress_chars("=> "),
             );
             bar.set_message(label.to_string());
-            Progress { bar: Some(bar), log: None, total }
+            Progress {
+                bar: Some(bar),
+                log: None,
+                total,
+            }
         } else {
             Progress {
                 bar: None,

@@ -1,0 +1,136 @@
+//! The `shockbed` binary: subcommands, outputs and exit codes, as a user scripts them.
+
+mod common;
+
+use std::process::{Command, Output};
+
+use common::temp_dir;
+
+fn shockbed(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_shockbed"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+#[test]
+fn default_run_writes_every_output() {
+    let out = temp_dir("cli-run");
+    let o = shockbed(&["run", "--quiet", "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for f in [
+        "case.toml",
+        "summary.json",
+        "profiles.csv",
+        "history.csv",
+        "plots/theta_profiles.png",
+        "plots/gas_velocity.png",
+        "plots/theta_plateau.png",
+    ] {
+        assert!(out.join(f).is_file(), "missing {f}");
+    }
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["name"], "C-1.56-0.5");
+    assert_eq!(summary["model"], "infiltration");
+    assert_eq!(summary["steps"], 120_000);
+}
+
+#[test]
+fn bad_input_exits_with_code_2_and_a_message() {
+    let dir = temp_dir("cli-bad");
+    let file = dir.join("bad.toml");
+    std::fs::write(
+        &file,
+        "name = \"b\"\nmodel = \"infiltration\"\n[column]\nphi0 = 0.7\n",
+    )
+    .unwrap();
+    let o = shockbed(&[
+        "run",
+        file.to_str().unwrap(),
+        "--quiet",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("bad.toml:4: column.phi0 = 0.7: must be below column.phi_comp"),
+        "{}",
+        stderr(&o)
+    );
+    let o = shockbed(&["run", "/nonexistent.toml"]);
+    assert_eq!(o.status.code(), Some(2));
+    let o = shockbed(&["run", "--case", "nope", "--quiet"]);
+    assert_eq!(o.status.code(), Some(2));
+    let o = shockbed(&[
+        "run",
+        "--set",
+        "numerics.dt=1e-6",
+        "--quiet",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "an explicit step above the stability limit"
+    );
+    assert!(stderr(&o).contains("numerics.dt"), "{}", stderr(&o));
+    let o = shockbed(&[
+        "theory",
+        "--ms",
+        "0.9",
+        "--phi0",
+        "0.5",
+        "--phi-comp",
+        "0.676",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let o = shockbed(&["check", "infiltration/C-1.56-0.5", "--set", "shock.mach=1"]);
+    assert_eq!(o.status.code(), Some(2));
+}
+
+#[test]
+fn theory_csv_has_the_documented_columns_and_every_row() {
+    let o = shockbed(&["theory", "--all", "--format", "csv"]);
+    assert!(o.status.success());
+    let text = String::from_utf8(o.stdout).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next(),
+        Some(
+            "case,Ms,P_r_bar,phi0,phi_comp,P5_bar,T_r_K,k0_m2,u_comp,V_CF,V_sc,t_sc,theta_plateau_iso,theta_plateau_noniso"
+        )
+    );
+    let rows: Vec<&str> = lines.collect();
+    assert_eq!(rows.len(), 15);
+    assert!(rows.iter().all(|r| r.split(',').count() == 14));
+    let o = shockbed(&["theory", "--case", "C-1.56-0.5", "--format", "json"]);
+    let json: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!((json[0]["phi0_2d"].as_f64().unwrap() - 0.7719).abs() < 1e-4);
+    let o = shockbed(&["theory", "--porosity-3d", "0.5"]);
+    let e2: f64 = String::from_utf8(o.stdout).unwrap().trim().parse().unwrap();
+    assert!((1.0 - e2 - 0.7719).abs() < 1e-4);
+}
+
+#[test]
+fn cases_show_case_and_check_agree() {
+    let o = shockbed(&["cases"]);
+    let list = String::from_utf8(o.stdout).unwrap();
+    assert!(
+        list.lines()
+            .any(|l| l.starts_with("infiltration/C-2.04-0.65 ")),
+        "{list}"
+    );
+    let o = shockbed(&["show-case", "infiltration/C-1.56-0.65"]);
+    assert!(o.status.success());
+    let dir = temp_dir("cli-show");
+    let file = dir.join("shown.toml");
+    std::fs::write(&file, &o.stdout).unwrap();
+    let o = shockbed(&["check", file.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}
