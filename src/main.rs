@@ -257,7 +257,12 @@ fn theory_rows(
         if let Some(row) = theory::table1_case(short) {
             return Ok(vec![theory::evaluate_table1(&row)]);
         }
-        let case::Case::Infiltration(c) = case::load(&source_of(&name)?, &[])?;
+        let case::Case::Infiltration(c) = case::load(&source_of(&name)?, &[])? else {
+            return Err(CaseError::Argument(format!(
+                "theory --case {name}: needs an infiltration case (shock, column)"
+            ))
+            .into());
+        };
         return Ok(vec![theory::evaluate(&c.name, &c.theory_inputs())]);
     }
     let missing = |flag: &str| {

@@ -80,6 +80,22 @@ impl ExactRiemann {
         }
     }
 
+    /// Speeds of the outermost signals: the left wave (shock or rarefaction head) and the
+    /// right one (m/s).
+    pub fn wave_speeds(&self) -> (f64, f64) {
+        let g = self.gamma;
+        let outer = |w: &Primitive<1>, sign: f64| {
+            let c = (g * w.p / w.rho).sqrt();
+            let factor = if self.p_star > w.p {
+                ((g + 1.0) / (2.0 * g) * self.p_star / w.p + (g - 1.0) / (2.0 * g)).sqrt()
+            } else {
+                1.0
+            };
+            w.u[0] + sign * c * factor
+        };
+        (outer(&self.left, -1.0), outer(&self.right, 1.0))
+    }
+
     /// The solution at `xi = (x − x0)/t` (Toro's sampling, section 4.5).
     pub fn sample(&self, xi: f64) -> Primitive<1> {
         let g = self.gamma;

@@ -60,11 +60,10 @@ impl<const D: usize> Grid<D> {
 
     /// Storage index of the interior cell with multi-index `idx` (ghosts at negative indices).
     pub fn index(&self, idx: [isize; D]) -> usize {
-        let mut n = 0isize;
-        for k in 0..D {
-            n += (idx[k] + GHOST as isize) * self.stride[k] as isize;
-        }
-        n as usize
+        idx.iter()
+            .zip(&self.stride)
+            .map(|(&i, &s)| (i + GHOST as isize) * s as isize)
+            .sum::<isize>() as usize
     }
 
     /// Centre of interior cell `i` along axis `k` (m).

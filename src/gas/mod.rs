@@ -11,6 +11,7 @@ pub mod profile;
 pub mod recon;
 pub mod riemann;
 pub mod rk;
+pub mod run;
 pub mod solver;
 pub mod sources;
 pub mod state;
@@ -23,6 +24,8 @@ pub use initial::{Initial, Slab, post_shock};
 pub use law::{ConservationLaw, Conserved, Euler, Primitive};
 pub use porosity::Porosity;
 pub use profile::Profile;
-pub use solver::{NonPhysical, Numerics, ReconstructionKind, RiemannKind, Scales, Solver, Totals};
+pub use solver::{
+    NonPhysical, Numerics, Outflow, ReconstructionKind, RiemannKind, Scales, Solver, Totals,
+};
 pub use sources::Sources;
 pub use state::{Fields, PrimitiveFields};

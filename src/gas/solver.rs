@@ -216,9 +216,8 @@ pub struct Solver<const D: usize> {
     prim: PrimitiveFields<D>,
     troubled: Vec<u8>,
     regulariser: [f64; 3],
-    blocks: Vec<Range<usize>>,
-    block_len: usize,
-    pool: Mutex<Vec<Scratch<D>>>,
+    sweeper: Sweeper<D>,
+    outflow: Outflow,
     t: f64,
     steps: u64,
 }
@@ -429,9 +428,11 @@ fn sweep_block<const D: usize, R: Reconstruction, S: RiemannSolver<D>>(
     scratch: &mut Scratch<D>,
     target: &SharedMut<D>,
     update: Update,
-) {
+) -> Outflow {
     let grid = ctx.grid;
     let (rows, x0, len) = block_rows(grid, block);
+    let mut outflow = Outflow::default();
+    let face_area = |a: usize| -> f64 { (0..D).filter(|&k| k != a).map(|k| grid.dx[k]).product() };
     for r in rows {
         let idx = grid.row_multi_index(r);
         let start = grid.row_start(r) + x0;
@@ -446,6 +447,12 @@ fn sweep_block<const D: usize, R: Reconstruction, S: RiemannSolver<D>>(
             right_at: 1,
         };
         riemann_row::<D, S>(ctx, start - 1, 1, 0, len + 1, sides, &mut scratch.faces);
+        if x0 == 0 {
+            outflow.add(&scratch.faces, 0..1, -face_area(0));
+        }
+        if x0 + len == grid.cells[0] {
+            outflow.add(&scratch.faces, len..len + 1, face_area(0));
+        }
         let inv = 1.0 / grid.dx[0];
         for (rhs, faces) in scratch.rhs.components_mut().zip(scratch.faces.components()) {
             for (o, w) in rhs[..len].iter_mut().zip(faces[..len + 1].windows(2)) {
@@ -456,9 +463,9 @@ fn sweep_block<const D: usize, R: Reconstruction, S: RiemannSolver<D>>(
             let sa = grid.stride[a];
             let mut slot = 0;
             let mut width = 1;
-            for k in 1..a {
-                slot += idx[k] * width;
-                width *= grid.cells[k];
+            for (i, n) in idx[1..a].iter().zip(&grid.cells[1..a]) {
+                slot += i * width;
+                width *= n;
             }
             let sweep_start = if a == D - 1 { block.start } else { 0 };
             let carry = &mut scratch.carry[a - 1][slot];
@@ -486,6 +493,12 @@ fn sweep_block<const D: usize, R: Reconstruction, S: RiemannSolver<D>>(
             };
             riemann_row::<D, S>(ctx, start, sa, a, len, sides, &mut scratch.upper);
             std::mem::swap(&mut carry.hi, hi);
+            if idx[a] == 0 {
+                outflow.add(&carry.flux, 0..len, -face_area(a));
+            }
+            if idx[a] == grid.cells[a] - 1 {
+                outflow.add(&scratch.upper, 0..len, face_area(a));
+            }
             let carry = &mut carry.flux;
             let inv = 1.0 / grid.dx[a];
             for ((rhs, up), lo) in scratch
@@ -542,6 +555,7 @@ fn sweep_block<const D: usize, R: Reconstruction, S: RiemannSolver<D>>(
             }
         }
     }
+    outflow
 }
 
 /// Whether a density and pressure are positive and finite.
@@ -554,29 +568,62 @@ fn physical(rho: f64, p: f64) -> bool {
 /// Redos of a stage with first-order faces around troubled cells before a step gives up.
 pub const MAX_RETRIES: usize = 4;
 
-/// One sweep over all blocks into `target`.
-fn run_sweep<const D: usize>(
-    ctx: &Ctx<'_, D>,
-    numerics: &Numerics,
-    blocks: &[Range<usize>],
+/// The block decomposition, the chosen kernel and the per-worker buffers of the sweeps.
+struct Sweeper<const D: usize> {
+    sweep: SweepFn<D>,
+    blocks: Vec<Range<usize>>,
     block_len: usize,
-    pool: &Mutex<Vec<Scratch<D>>>,
-    target: &mut Fields<D>,
-    update: Update,
-) {
-    let sweep = sweep_for::<D>(numerics);
-    let target = SharedMut::new(&mut target.mass, &mut target.momentum, &mut target.energy);
-    blocks.par_iter().for_each(|block| {
-        let popped = pool.lock().unwrap_or_else(|e| e.into_inner()).pop();
-        let mut scratch = popped.unwrap_or_else(|| Scratch::new(ctx.grid, block_len));
-        sweep(ctx, block, &mut scratch, &target, update);
-        pool.lock().unwrap_or_else(|e| e.into_inner()).push(scratch);
-    });
+    pool: Mutex<Vec<Scratch<D>>>,
+    outflows: Vec<Outflow>,
+}
+
+impl<const D: usize> Sweeper<D> {
+    /// One sweep over all blocks into `target`; returns the outflow through the boundaries.
+    fn run(&mut self, ctx: &Ctx<'_, D>, target: &mut Fields<D>, update: Update) -> Outflow {
+        let target = SharedMut::new(&mut target.mass, &mut target.momentum, &mut target.energy);
+        let (sweep, pool, block_len) = (self.sweep, &self.pool, self.block_len);
+        self.blocks
+            .par_iter()
+            .map(|block| {
+                let popped = pool.lock().unwrap_or_else(|e| e.into_inner()).pop();
+                let mut scratch = popped.unwrap_or_else(|| Scratch::new(ctx.grid, block_len));
+                let out = sweep(ctx, block, &mut scratch, &target, update);
+                pool.lock().unwrap_or_else(|e| e.into_inner()).push(scratch);
+                out
+            })
+            .collect_into_vec(&mut self.outflows);
+        // summed in block order, so the total does not depend on the thread count
+        self.outflows
+            .iter()
+            .fold(Outflow::default(), |s, o| Outflow {
+                mass: s.mass + o.mass,
+                energy: s.energy + o.energy,
+            })
+    }
 }
 
 /// The sweep, instantiated for the chosen schemes.
 type SweepFn<const D: usize> =
-    fn(&Ctx<'_, D>, &Range<usize>, &mut Scratch<D>, &SharedMut<D>, Update);
+    fn(&Ctx<'_, D>, &Range<usize>, &mut Scratch<D>, &SharedMut<D>, Update) -> Outflow;
+
+/// Mass and energy leaving through the domain's faces per unit time (kg/s, W; per unit span
+/// in 1D/2D) in one right-hand-side evaluation, or integrated over time.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Outflow {
+    /// Net mass flux out of the box.
+    pub mass: f64,
+    /// Net energy flux out of the box.
+    pub energy: f64,
+}
+
+impl Outflow {
+    /// Adds `sign × Σ_f flux[f]` over `faces` (sign carries the face area and direction).
+    fn add<const D: usize>(&mut self, flux: &Fields<D>, faces: Range<usize>, sign: f64) {
+        let sum = |v: &[f64]| v[faces.clone()].iter().sum::<f64>();
+        self.mass += sign * sum(&flux.mass);
+        self.energy += sign * sum(&flux.energy);
+    }
+}
 
 /// The portable sweep, or one compiled for AVX2 + FMA when the processor has them (runtime
 /// detection; the kernels are `#[inline(always)]`, so they are compiled for the feature set
@@ -593,7 +640,7 @@ fn sweep_for<const D: usize>(numerics: &Numerics) -> SweepFn<D> {
                     scratch: &mut Scratch<D>,
                     target: &SharedMut<D>,
                     update: Update,
-                ) {
+                ) -> Outflow {
                     sweep_block::<D, $r, $s>(ctx, block, scratch, target, update)
                 }
                 fn avx2_entry<const D: usize>(
@@ -602,7 +649,7 @@ fn sweep_for<const D: usize>(numerics: &Numerics) -> SweepFn<D> {
                     scratch: &mut Scratch<D>,
                     target: &SharedMut<D>,
                     update: Update,
-                ) {
+                ) -> Outflow {
                     // SAFETY: only chosen below after detecting AVX2 and FMA.
                     unsafe { avx2::<D>(ctx, block, scratch, target, update) }
                 }
@@ -678,9 +725,14 @@ impl<const D: usize> Solver<D> {
             sources: None,
             state,
             regulariser,
-            blocks,
-            block_len,
-            pool: Mutex::new(Vec::new()),
+            sweeper: Sweeper {
+                sweep: sweep_for::<D>(&numerics),
+                blocks,
+                block_len,
+                pool: Mutex::new(Vec::new()),
+                outflows: Vec::new(),
+            },
+            outflow: Outflow::default(),
             t: 0.0,
             steps: 0,
         };
@@ -764,7 +816,7 @@ impl<const D: usize> Solver<D> {
             &self.grid,
             &self.law,
             &self.porosity,
-            &self.blocks,
+            &self.sweeper.blocks,
             &self.state,
             &mut self.prim,
         );
@@ -806,13 +858,15 @@ impl<const D: usize> Solver<D> {
                     let eps = &porosity.eps[start..][..len];
                     let mass = &q.mass[start..][..len];
                     let energy = &q.energy[start..][..len];
+                    let momentum: [&[f64]; D] =
+                        std::array::from_fn(|k| &q.momentum[k][start..][..len]);
                     let mut row_bad = false;
                     for f in 0..len {
                         let r = mass[f] / eps[f];
                         let mut kinetic = 0.0;
-                        for k in 0..D {
-                            let v = q.momentum[k][start + f] / mass[f];
-                            u[k][f] = v;
+                        for (u, m) in u.iter_mut().zip(&momentum) {
+                            let v = m[f] / mass[f];
+                            u[f] = v;
                             kinetic += 0.5 * v * v;
                         }
                         let pf = gm1 * (energy[f] / eps[f] - r * kinetic);
@@ -862,6 +916,7 @@ impl<const D: usize> Solver<D> {
         let gas = &self.law.gas;
         let inv_dx = grid.dx.map(|d| 1.0 / d);
         let max_rate = self
+            .sweeper
             .blocks
             .par_iter()
             .map(|block| {
@@ -872,8 +927,8 @@ impl<const D: usize> Solver<D> {
                     for c in start..start + len {
                         let sound = gas.sound_speed(prim.rho[c], prim.p[c]);
                         let mut rate = 0.0;
-                        for k in 0..D {
-                            rate += (prim.u[k][c].abs() + sound) * inv_dx[k];
+                        for (u, inv) in prim.u.iter().zip(&inv_dx) {
+                            rate += (u[c].abs() + sound) * inv;
                         }
                         m = m.max(rate);
                     }
@@ -898,15 +953,7 @@ impl<const D: usize> Solver<D> {
             src: &self.state,
             troubled: &self.troubled,
         };
-        run_sweep(
-            &ctx,
-            &self.numerics,
-            &self.blocks,
-            self.block_len,
-            &self.pool,
-            out,
-            Update::Rhs,
-        );
+        self.sweeper.run(&ctx, out, Update::Rhs);
     }
 
     /// One SSP-RK3 step of length `dt`.
@@ -915,6 +962,7 @@ impl<const D: usize> Solver<D> {
     /// troubled cells (up to [`MAX_RETRIES`] times); if that does not help, the state stays at
     /// the start of the step and the error says where.
     pub fn step(&mut self, dt: f64) -> Result<(), NonPhysical> {
+        let mut stage_outflow = [Outflow::default(); 3];
         for (k, stage) in SSP_RK3.iter().enumerate() {
             let update = Update::Stage { stage: *stage, dt };
             let mut retries = 0;
@@ -935,21 +983,13 @@ impl<const D: usize> Solver<D> {
                     src,
                     troubled: &self.troubled,
                 };
-                run_sweep(
-                    &ctx,
-                    &self.numerics,
-                    &self.blocks,
-                    self.block_len,
-                    &self.pool,
-                    target,
-                    update,
-                );
+                stage_outflow[k] = self.sweeper.run(&ctx, target, update);
                 let target: &Fields<D> = target;
                 let bad = Self::primitives_from(
                     &self.grid,
                     &self.law,
                     &self.porosity,
-                    &self.blocks,
+                    &self.sweeper.blocks,
                     target,
                     &mut self.prim,
                 );
@@ -972,7 +1012,7 @@ impl<const D: usize> Solver<D> {
                     &self.grid,
                     &self.law,
                     &self.porosity,
-                    &self.blocks,
+                    &self.sweeper.blocks,
                     src,
                     &mut self.prim,
                 );
@@ -984,9 +1024,19 @@ impl<const D: usize> Solver<D> {
             self.boundaries.fill_primitive(&self.grid, &mut self.prim);
         }
         std::mem::swap(&mut self.state, &mut self.stage);
+        for (stage, o) in SSP_RK3.iter().zip(&stage_outflow) {
+            self.outflow.mass += dt * stage.flux_weight * o.mass;
+            self.outflow.energy += dt * stage.flux_weight * o.energy;
+        }
         self.t += dt;
         self.steps += 1;
         Ok(())
+    }
+
+    /// Mass (kg) and energy (J) that have left through the boundaries since the start (per
+    /// unit span in 1D/2D): the totals now plus this equal the initial totals, to round-off.
+    pub fn boundary_outflow(&self) -> Outflow {
+        self.outflow
     }
 
     /// Totals of mass, momentum and energy over the interior (in storage order, so the sum

@@ -33,7 +33,9 @@ pub fn write_image(
         ));
         offset += 8 + 8 * n;
     }
-    xml.push_str("      </CellData>\n    </Piece>\n  </ImageData>\n  <AppendedData encoding=\"raw\">\n   _");
+    xml.push_str(
+        "      </CellData>\n    </Piece>\n  </ImageData>\n  <AppendedData encoding=\"raw\">\n   _",
+    );
     let io = |e| Error::io(path, e);
     let file = std::fs::File::create(path).map_err(io)?;
     let mut w = std::io::BufWriter::new(file);
@@ -44,6 +46,7 @@ pub fn write_image(
             w.write_all(&v.to_le_bytes()).map_err(io)?;
         }
     }
-    w.write_all(b"\n  </AppendedData>\n</VTKFile>\n").map_err(io)?;
+    w.write_all(b"\n  </AppendedData>\n</VTKFile>\n")
+        .map_err(io)?;
     w.flush().map_err(io)
 }

@@ -98,13 +98,10 @@ mod tests {
     #[test]
     fn reproduces_a_quartic_at_both_edges() {
         let avg = |i: f64| ((i + 1.0).powi(5) - i.powi(5)) / 5.0;
-        let v: [f64; 5] = std::array::from_fn(|m| avg(m as f64 - 2.0) + 1000.0);
+        let v: [f64; 5] = std::array::from_fn(|m| avg(m as f64 - 2.0));
         // a regulariser far above the smoothness indicators makes the weights linear
-        let (lo, hi) = Weno5::edges(v, 1e12);
-        assert!(
-            (lo - 1000.0).abs() < 1e-9 && (hi - 1001.0).abs() < 1e-9,
-            "{lo} {hi}"
-        );
+        let (lo, hi) = Weno5::edges(v, 1e16);
+        assert!(lo.abs() < 1e-12 && (hi - 1.0).abs() < 1e-12, "{lo} {hi}");
     }
 
     #[test]

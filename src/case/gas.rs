@@ -1,0 +1,506 @@
+//! The schema of `model = "gas"` (SPEC §3.1 alone): the volume-averaged gas solver's cases.
+
+use serde::de::{self, Deserializer, SeqAccess, Visitor};
+use serde::{Deserialize, Serialize, Serializer};
+
+use super::common::GasProperties;
+use super::{Invalid, Validate, require_positive};
+use crate::gas::solver::MIN_CELLS;
+
+/// A complete gas case; every table has the documented defaults (Sod's shock tube in air).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GasCase {
+    pub name: String,
+    pub model: String,
+    #[serde(default)]
+    pub gas: GasProperties,
+    #[serde(default)]
+    pub grid: GridSpec,
+    #[serde(default)]
+    pub initial: InitialSpec,
+    #[serde(default)]
+    pub porosity: PorositySpec,
+    #[serde(default)]
+    pub boundary: BoundarySpec,
+    #[serde(default)]
+    pub numerics: NumericsSpec,
+    #[serde(default)]
+    pub time: TimeSpec,
+    #[serde(default)]
+    pub output: OutputSpec,
+}
+
+/// One number, or an array of one per axis (`cells = 400` or `cells = [400, 8]`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PerAxis<T>(pub Vec<T>);
+
+impl<T: Serialize> Serialize for PerAxis<T> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self.0.as_slice() {
+            [one] => one.serialize(s),
+            many => many.serialize(s),
+        }
+    }
+}
+
+impl<'de, T: Deserialize<'de>> Deserialize<'de> for PerAxis<T> {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V<T>(std::marker::PhantomData<T>);
+        impl<'de, T: Deserialize<'de>> Visitor<'de> for V<T> {
+            type Value = PerAxis<T>;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a number or an array of 1 to 3 numbers")
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<Self::Value, E> {
+                T::deserialize(de::value::I64Deserializer::new(v)).map(|t| PerAxis(vec![t]))
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<Self::Value, E> {
+                T::deserialize(de::value::U64Deserializer::new(v)).map(|t| PerAxis(vec![t]))
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<Self::Value, E> {
+                T::deserialize(de::value::F64Deserializer::new(v)).map(|t| PerAxis(vec![t]))
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Self::Value, A::Error> {
+                let mut out = Vec::new();
+                while let Some(v) = seq.next_element()? {
+                    out.push(v);
+                }
+                Ok(PerAxis(out))
+            }
+        }
+        d.deserialize_any(V(std::marker::PhantomData))
+    }
+}
+
+/// `[grid]`: the box `[origin, origin + length]` split into `cells`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct GridSpec {
+    /// Cells per axis: an integer in 1D, `[nx, ny]` or `[nx, ny, nz]` otherwise.
+    pub cells: PerAxis<usize>,
+    /// Domain length per axis (m); one number in 2D/3D gives square cells of Δx = length/nx.
+    pub length: PerAxis<f64>,
+    /// Lower corner (m); one number sets x only.
+    pub origin: PerAxis<f64>,
+}
+
+impl Default for GridSpec {
+    fn default() -> Self {
+        GridSpec {
+            cells: PerAxis(vec![400]),
+            length: PerAxis(vec![1.0]),
+            origin: PerAxis(vec![0.0]),
+        }
+    }
+}
+
+/// A gas state: density (kg/m³), velocity along x (m/s), pressure (Pa).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StateSpec {
+    pub rho: f64,
+    pub u: f64,
+    pub p: f64,
+}
+
+/// What fills the domain at t = 0 (planar along x).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum InitialKind {
+    /// `left` for x < position, `right` beyond.
+    Riemann,
+    /// A shock of Mach `mach` at `position` moving towards +x into gas at P0, T0 at rest; the
+    /// state behind it from Rankine-Hugoniot.
+    Shock,
+    /// `ρ = state.rho (1 + amplitude sin(2π (x − origin) / wavelength))`, uniform u and p.
+    DensityWave,
+    /// `state` everywhere.
+    Uniform,
+}
+
+/// `[initial]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct InitialSpec {
+    pub kind: InitialKind,
+    /// Riemann problem: state for x < position.
+    pub left: StateSpec,
+    /// Riemann problem: state for x ≥ position.
+    pub right: StateSpec,
+    /// Riemann problem and shock: initial discontinuity (m).
+    pub position: f64,
+    /// Shock: Mach number.
+    pub mach: f64,
+    /// Uniform state, or the density wave's mean state.
+    pub state: StateSpec,
+    /// Density wave: relative amplitude.
+    pub amplitude: f64,
+    /// Density wave: wavelength (m); the domain's x length when absent.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub wavelength: Option<f64>,
+}
+
+impl Default for InitialSpec {
+    /// Sod's problem.
+    fn default() -> Self {
+        InitialSpec {
+            kind: InitialKind::Riemann,
+            left: StateSpec {
+                rho: 1.0,
+                u: 0.0,
+                p: 1.0,
+            },
+            right: StateSpec {
+                rho: 0.125,
+                u: 0.0,
+                p: 0.1,
+            },
+            position: 0.5,
+            mach: 1.56,
+            state: StateSpec {
+                rho: 1.0,
+                u: 0.0,
+                p: 1.0,
+            },
+            amplitude: 0.2,
+            wavelength: None,
+        }
+    }
+}
+
+/// Shape of the porosity field ε(x).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PorosityProfile {
+    /// ε = value.
+    Uniform,
+    /// ε = left for x < position, right beyond.
+    Step,
+    /// `left + (right − left)(1 + tanh((x − position)/width))/2`.
+    Smooth,
+}
+
+/// `[porosity]`: the fixed porosity field (CMP-PIC supplies it from the parcels instead).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PorositySpec {
+    pub profile: PorosityProfile,
+    pub value: f64,
+    pub left: f64,
+    pub right: f64,
+    /// Step or centre of the smooth profile (m).
+    pub position: f64,
+    /// Smooth profile: tanh width (m).
+    pub width: f64,
+}
+
+impl Default for PorositySpec {
+    fn default() -> Self {
+        PorositySpec {
+            profile: PorosityProfile::Uniform,
+            value: 1.0,
+            left: 1.0,
+            right: 0.5,
+            position: 0.5,
+            width: 0.05,
+        }
+    }
+}
+
+/// What one face of the box does.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum BoundaryKind {
+    Transmissive,
+    Reflective,
+    Periodic,
+    Inflow,
+}
+
+/// `[boundary]`: one kind per face; `inflow` is the state an `"inflow"` face holds.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct BoundarySpec {
+    pub x_low: BoundaryKind,
+    pub x_high: BoundaryKind,
+    pub y_low: BoundaryKind,
+    pub y_high: BoundaryKind,
+    pub z_low: BoundaryKind,
+    pub z_high: BoundaryKind,
+    /// The state of inflow faces (u along the face's axis); when absent, the initial state
+    /// next to that face (the post-shock state for a shock at x_low).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub inflow: Option<StateSpec>,
+}
+
+impl Default for BoundarySpec {
+    fn default() -> Self {
+        BoundarySpec {
+            x_low: BoundaryKind::Transmissive,
+            x_high: BoundaryKind::Transmissive,
+            y_low: BoundaryKind::Periodic,
+            y_high: BoundaryKind::Periodic,
+            z_low: BoundaryKind::Periodic,
+            z_high: BoundaryKind::Periodic,
+            inflow: None,
+        }
+    }
+}
+
+impl BoundarySpec {
+    /// The (low, high) kinds of axis k.
+    pub fn axis(&self, k: usize) -> (BoundaryKind, BoundaryKind) {
+        match k {
+            0 => (self.x_low, self.x_high),
+            1 => (self.y_low, self.y_high),
+            _ => (self.z_low, self.z_high),
+        }
+    }
+}
+
+/// Reconstruction names of the case file.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ReconstructionName {
+    Weno5,
+    Wenoz,
+    FirstOrder,
+}
+
+/// Riemann-solver names of the case file.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RiemannName {
+    Hll,
+    Hllc,
+}
+
+/// `[numerics]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct NumericsSpec {
+    pub reconstruction: ReconstructionName,
+    pub riemann: RiemannName,
+    /// Courant number in (0, 1].
+    pub cfl: f64,
+}
+
+impl Default for NumericsSpec {
+    fn default() -> Self {
+        NumericsSpec {
+            reconstruction: ReconstructionName::Weno5,
+            riemann: RiemannName::Hll,
+            cfl: 0.5,
+        }
+    }
+}
+
+/// `[time]`: run to `t_end`, or take exactly `steps` CFL steps (benchmarks) when given.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TimeSpec {
+    /// End time (s).
+    pub t_end: f64,
+    /// A fixed number of steps; `t_end` is then ignored.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub steps: Option<u64>,
+}
+
+impl Default for TimeSpec {
+    fn default() -> Self {
+        TimeSpec {
+            t_end: 0.2,
+            steps: None,
+        }
+    }
+}
+
+/// `[output]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct OutputSpec {
+    /// Times (s) at which `profiles.csv` (and, in 2D/3D, VTK) record the fields; the end is
+    /// always recorded.
+    pub times: Vec<f64>,
+    /// Rows of `history.csv` over the run.
+    pub history_rows: u64,
+    /// Write the PNG figures.
+    pub plots: bool,
+    /// Write VTK image data (2D/3D).
+    pub vtk: bool,
+}
+
+impl Default for OutputSpec {
+    fn default() -> Self {
+        OutputSpec {
+            times: Vec::new(),
+            history_rows: 100,
+            plots: true,
+            vtk: true,
+        }
+    }
+}
+
+fn positive_state(key: &str, s: &StateSpec) -> Result<(), Invalid> {
+    require_positive(&format!("{key}.rho"), s.rho)?;
+    require_positive(&format!("{key}.p"), s.p)?;
+    if !s.u.is_finite() {
+        return Err(Invalid::new(format!("{key}.u"), s.u, "must be finite"));
+    }
+    Ok(())
+}
+
+fn porosity_value(key: &str, v: f64) -> Result<(), Invalid> {
+    if v > 0.0 && v <= 1.0 {
+        Ok(())
+    } else {
+        Err(Invalid::new(key, v, "must lie in (0, 1]"))
+    }
+}
+
+impl GasCase {
+    /// Number of dimensions (the length of `grid.cells`).
+    pub fn dimension(&self) -> usize {
+        self.grid.cells.0.len()
+    }
+}
+
+impl Validate for GasCase {
+    fn validate(&self) -> Result<(), Invalid> {
+        if self.name.trim().is_empty() {
+            return Err(Invalid::new("name", "\"\"", "must not be empty"));
+        }
+        self.gas.validate()?;
+        let cells = &self.grid.cells.0;
+        if cells.is_empty() || cells.len() > 3 {
+            return Err(Invalid::new(
+                "grid.cells",
+                format!("{cells:?}"),
+                "must be an integer (1D) or an array of 2 or 3 integers",
+            ));
+        }
+        if let Some(n) = cells.iter().find(|&&n| n < MIN_CELLS) {
+            return Err(Invalid::new(
+                "grid.cells",
+                n,
+                format!("each axis needs at least {MIN_CELLS} cells (the WENO5 stencil)"),
+            ));
+        }
+        let d = cells.len();
+        for (key, values) in [
+            ("grid.length", &self.grid.length.0),
+            ("grid.origin", &self.grid.origin.0),
+        ] {
+            if values.is_empty() || values.len() > d {
+                return Err(Invalid::new(
+                    key,
+                    format!("{values:?}"),
+                    format!("must be a number or an array of at most {d} numbers"),
+                ));
+            }
+            if let Some(v) = values.iter().find(|v| !v.is_finite()) {
+                return Err(Invalid::new(key, v, "must be finite"));
+            }
+        }
+        if let Some(v) = self.grid.length.0.iter().find(|&&v| v <= 0.0) {
+            return Err(Invalid::new("grid.length", v, "must be positive"));
+        }
+        let i = &self.initial;
+        match i.kind {
+            InitialKind::Riemann => {
+                positive_state("initial.left", &i.left)?;
+                positive_state("initial.right", &i.right)?;
+            }
+            InitialKind::Shock => {
+                if !(i.mach > 1.0 && i.mach.is_finite()) {
+                    return Err(Invalid::new(
+                        "initial.mach",
+                        i.mach,
+                        "must be above 1 (a shock)",
+                    ));
+                }
+            }
+            InitialKind::DensityWave => {
+                positive_state("initial.state", &i.state)?;
+                if !(0.0..1.0).contains(&i.amplitude) {
+                    return Err(Invalid::new(
+                        "initial.amplitude",
+                        i.amplitude,
+                        "must lie in [0, 1) so the density stays positive",
+                    ));
+                }
+                if let Some(w) = i.wavelength {
+                    require_positive("initial.wavelength", w)?;
+                }
+            }
+            InitialKind::Uniform => positive_state("initial.state", &i.state)?,
+        }
+        if !i.position.is_finite() {
+            return Err(Invalid::new(
+                "initial.position",
+                i.position,
+                "must be finite",
+            ));
+        }
+        let p = &self.porosity;
+        match p.profile {
+            PorosityProfile::Uniform => porosity_value("porosity.value", p.value)?,
+            PorosityProfile::Step | PorosityProfile::Smooth => {
+                porosity_value("porosity.left", p.left)?;
+                porosity_value("porosity.right", p.right)?;
+                if p.profile == PorosityProfile::Smooth {
+                    require_positive("porosity.width", p.width)?;
+                }
+            }
+        }
+        let b = &self.boundary;
+        for (k, axis) in ["x", "y", "z"].iter().enumerate().take(d) {
+            let (lo, hi) = b.axis(k);
+            if (lo == BoundaryKind::Periodic) != (hi == BoundaryKind::Periodic) {
+                return Err(Invalid::new(
+                    format!("boundary.{axis}_low"),
+                    format!("\"{}\"", kind_name(lo)),
+                    format!(
+                        "periodic must be set on both boundary.{axis}_low and boundary.{axis}_high"
+                    ),
+                ));
+            }
+        }
+        if let Some(s) = &b.inflow {
+            positive_state("boundary.inflow", s)?;
+        }
+        let c = self.numerics.cfl;
+        if !(c > 0.0 && c <= 1.0) {
+            return Err(Invalid::new("numerics.cfl", c, "must lie in (0, 1]"));
+        }
+        match self.time.steps {
+            Some(0) => return Err(Invalid::new("time.steps", 0, "must be at least 1")),
+            Some(_) => {}
+            None => require_positive("time.t_end", self.time.t_end)?,
+        }
+        for &t in &self.output.times {
+            if !(t > 0.0 && t <= self.time.t_end) {
+                return Err(Invalid::new(
+                    "output.times",
+                    t,
+                    format!(
+                        "each time must lie in (0, time.t_end = {}]",
+                        self.time.t_end
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The case-file spelling of a boundary kind.
+pub fn kind_name(k: BoundaryKind) -> &'static str {
+    match k {
+        BoundaryKind::Transmissive => "transmissive",
+        BoundaryKind::Reflective => "reflective",
+        BoundaryKind::Periodic => "periodic",
+        BoundaryKind::Inflow => "inflow",
+    }
+}

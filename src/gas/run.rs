@@ -1,0 +1,746 @@
+//! The `model = "gas"` driver: builds the solver a case describes, runs the time loop and
+//! writes `profiles.csv`, `history.csv`, VTK image data (2D/3D), plots and the summary results.
+
+use std::path::Path;
+use std::time::Instant;
+
+use serde_json::{Map, Value};
+
+use super::boundary::{Boundaries, Boundary, InflowState};
+use super::eos::IdealGas;
+use super::exact_riemann::ExactRiemann;
+use super::grid::Grid;
+use super::initial::{Initial, Slab, post_shock};
+use super::law::Primitive;
+use super::porosity::Porosity;
+use super::profile::Profile;
+use super::solver::{NonPhysical, Numerics, ReconstructionKind, RiemannKind, Scales, Solver};
+use crate::case::GasCase;
+use crate::case::gas::{
+    BoundaryKind, InitialKind, PorosityProfile, ReconstructionName, RiemannName, StateSpec,
+};
+use crate::error::{Error, Result};
+use crate::output::csv::CsvWriter;
+use crate::output::plot::{self, Chart, Series, Style};
+use crate::output::progress::Progress;
+use crate::output::{self, json_number, pvd, vti};
+use crate::run::{RunContext, RunReport};
+use crate::theory;
+
+/// An exact solution the run is compared with.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Reference {
+    /// A Riemann problem with its discontinuity at `position` at t = 0.
+    Riemann { exact: ExactRiemann, position: f64 },
+    /// A shock from `position` towards a wall at `wall`, and its reflection (`reflected` is the
+    /// Riemann problem of the post-shock gas against its mirror image).
+    Reflection {
+        behind: Slab,
+        ahead: Slab,
+        speed: f64,
+        position: f64,
+        wall: f64,
+        reflected: ExactRiemann,
+    },
+    /// A density wave advected with the uniform velocity.
+    Wave(Initial),
+}
+
+impl Reference {
+    /// Exact average over the cell `[a, b]` at time t (the midpoint value for discontinuous
+    /// solutions).
+    pub fn cell_value(&self, a: f64, b: f64, t: f64) -> Primitive<1> {
+        let x = 0.5 * (a + b);
+        match self {
+            Reference::Riemann { exact, position } => {
+                if t > 0.0 {
+                    exact.sample((x - position) / t)
+                } else if x < *position {
+                    exact.left
+                } else {
+                    exact.right
+                }
+            }
+            Reference::Reflection {
+                behind,
+                ahead,
+                speed,
+                position,
+                wall,
+                reflected,
+            } => {
+                let t_hit = (wall - position) / speed;
+                if t <= t_hit {
+                    let front = position + speed * t;
+                    if x < front { behind } else { ahead }.primitive()
+                } else if x < self.reflected_shock(t).unwrap_or(*wall) {
+                    behind.primitive()
+                } else {
+                    Primitive {
+                        rho: reflected.rho_star(true),
+                        u: [0.0],
+                        p: reflected.p_star,
+                    }
+                }
+            }
+            Reference::Wave(initial) => {
+                let Initial::DensityWave { mean, .. } = initial else {
+                    return initial.at(x).primitive();
+                };
+                initial
+                    .cell_average(a - mean.u * t, b - mean.u * t)
+                    .primitive()
+            }
+        }
+    }
+
+    /// Position of the reflected shock at t, once the incident one has hit the wall.
+    pub fn reflected_shock(&self, t: f64) -> Option<f64> {
+        match self {
+            Reference::Reflection {
+                speed,
+                position,
+                wall,
+                reflected,
+                ..
+            } => {
+                let t_hit = (wall - position) / speed;
+                (t > t_hit).then(|| wall + reflected.wave_speeds().0 * (t - t_hit))
+            }
+            _ => None,
+        }
+    }
+}
+
+/// The solver and the exact reference a case describes.
+pub struct Setup<const D: usize> {
+    pub solver: Solver<D>,
+    pub reference: Option<Reference>,
+}
+
+fn slab(s: &StateSpec) -> Slab {
+    Slab {
+        rho: s.rho,
+        u: s.u,
+        p: s.p,
+    }
+}
+
+/// The grid of the case: one length gives square cells.
+pub fn grid<const D: usize>(case: &GasCase) -> Grid<D> {
+    let cells: [usize; D] = std::array::from_fn(|k| case.grid.cells.0[k]);
+    let lengths = &case.grid.length.0;
+    let dx0 = lengths[0] / cells[0] as f64;
+    let length: [f64; D] =
+        std::array::from_fn(|k| lengths.get(k).copied().unwrap_or(dx0 * cells[k] as f64));
+    let lower: [f64; D] =
+        std::array::from_fn(|k| case.grid.origin.0.get(k).copied().unwrap_or(0.0));
+    Grid::new(cells, lower, std::array::from_fn(|k| lower[k] + length[k]))
+}
+
+/// The initial condition, and the shock's (behind, ahead) states when there is one.
+fn initial(
+    case: &GasCase,
+    gas: &IdealGas,
+    x_length: f64,
+    x0: f64,
+) -> (Initial, Option<(Slab, Slab)>) {
+    let i = &case.initial;
+    match i.kind {
+        InitialKind::Riemann => (
+            Initial::Riemann {
+                left: slab(&i.left),
+                right: slab(&i.right),
+                position: i.position,
+            },
+            None,
+        ),
+        InitialKind::Shock => {
+            let ahead = Slab {
+                rho: gas.density(case.gas.p0, case.gas.t0),
+                u: 0.0,
+                p: case.gas.p0,
+            };
+            let behind = post_shock(gas, i.mach, ahead);
+            (
+                Initial::Riemann {
+                    left: behind,
+                    right: ahead,
+                    position: i.position,
+                },
+                Some((behind, ahead)),
+            )
+        }
+        InitialKind::DensityWave => (
+            Initial::DensityWave {
+                mean: slab(&i.state),
+                amplitude: i.amplitude,
+                wavelength: i.wavelength.unwrap_or(x_length),
+                origin: x0,
+            },
+            None,
+        ),
+        InitialKind::Uniform => (Initial::Uniform(slab(&i.state)), None),
+    }
+}
+
+fn boundary(kind: BoundaryKind, inflow: Slab) -> Boundary {
+    match kind {
+        BoundaryKind::Transmissive => Boundary::Transmissive,
+        BoundaryKind::Reflective => Boundary::Reflective,
+        BoundaryKind::Periodic => Boundary::Periodic,
+        BoundaryKind::Inflow => Boundary::Inflow(InflowState {
+            rho: inflow.rho,
+            u: inflow.u,
+            p: inflow.p,
+        }),
+    }
+}
+
+/// Builds the solver and its reference from a validated case.
+pub fn setup<const D: usize>(case: &GasCase) -> Result<Setup<D>> {
+    let gas = IdealGas {
+        gamma: case.gas.gamma,
+        r: case.gas.r_gas,
+    };
+    let grid = grid::<D>(case);
+    let (x_lo, x_hi) = (grid.lower[0], grid.upper[0]);
+    let (init, shock) = initial(case, &gas, x_hi - x_lo, x_lo);
+    let b = &case.boundary;
+    let boundaries = Boundaries {
+        low: std::array::from_fn(|k| {
+            let face = b.inflow.as_ref().map_or(init.at(x_lo), slab);
+            boundary(
+                b.axis(k).0,
+                Slab {
+                    u: if k == 0 { face.u } else { 0.0 },
+                    ..face
+                },
+            )
+        }),
+        high: std::array::from_fn(|k| {
+            let face = b.inflow.as_ref().map_or(init.at(x_hi), slab);
+            boundary(
+                b.axis(k).1,
+                Slab {
+                    u: if k == 0 { face.u } else { 0.0 },
+                    ..face
+                },
+            )
+        }),
+    };
+    let p = &case.porosity;
+    let porosity = Porosity::new(&grid, &boundaries, |x| match p.profile {
+        PorosityProfile::Uniform => p.value,
+        PorosityProfile::Step => {
+            if x[0] < p.position {
+                p.left
+            } else {
+                p.right
+            }
+        }
+        PorosityProfile::Smooth => {
+            p.left + (p.right - p.left) * 0.5 * (1.0 + ((x[0] - p.position) / p.width).tanh())
+        }
+    });
+    let states: Vec<Slab> = match init {
+        Initial::Riemann { left, right, .. } => vec![left, right],
+        Initial::DensityWave {
+            mean, amplitude, ..
+        } => vec![Slab {
+            rho: mean.rho * (1.0 + amplitude),
+            ..mean
+        }],
+        Initial::Uniform(s) => vec![s],
+    };
+    let rho_ref = states.iter().map(|s| s.rho).fold(0.0, f64::max);
+    let p_ref = states.iter().map(|s| s.p).fold(0.0, f64::max);
+    let scales = Scales {
+        rho: rho_ref,
+        velocity: gas.sound_speed(rho_ref, p_ref),
+        p: p_ref,
+    };
+    let numerics = Numerics {
+        reconstruction: match case.numerics.reconstruction {
+            ReconstructionName::Weno5 => ReconstructionKind::Weno5,
+            ReconstructionName::Wenoz => ReconstructionKind::WenoZ,
+            ReconstructionName::FirstOrder => ReconstructionKind::FirstOrder,
+        },
+        riemann: match case.numerics.riemann {
+            RiemannName::Hll => RiemannKind::Hll,
+            RiemannName::Hllc => RiemannKind::Hllc,
+        },
+        cfl: case.numerics.cfl,
+    };
+    let dx = grid.dx[0];
+    let solver = Solver::new(grid, gas, numerics, boundaries, porosity, scales, |x| {
+        init.cell_average(x[0] - 0.5 * dx, x[0] + 0.5 * dx)
+            .primitive()
+    })
+    .map_err(|e| unstable(&e))?;
+    let uniform = p.profile == PorosityProfile::Uniform;
+    let reference = match (init, shock) {
+        _ if !uniform => None,
+        (Initial::Riemann { .. }, Some((behind, ahead)))
+            if b.x_high == BoundaryKind::Reflective =>
+        {
+            let mirror = Primitive {
+                rho: behind.rho,
+                u: [-behind.u],
+                p: behind.p,
+            };
+            Some(Reference::Reflection {
+                behind,
+                ahead,
+                speed: case.initial.mach * gas.sound_speed(ahead.rho, ahead.p),
+                position: case.initial.position,
+                wall: x_hi,
+                reflected: ExactRiemann::new(behind.primitive(), mirror, gas.gamma),
+            })
+        }
+        (
+            Initial::Riemann {
+                left,
+                right,
+                position,
+            },
+            _,
+        ) => Some(Reference::Riemann {
+            exact: ExactRiemann::new(left.primitive(), right.primitive(), gas.gamma),
+            position,
+        }),
+        (wave @ Initial::DensityWave { .. }, _) if b.x_low == BoundaryKind::Periodic => {
+            Some(Reference::Wave(wave))
+        }
+        _ => None,
+    };
+    Ok(Setup { solver, reference })
+}
+
+fn unstable(e: &NonPhysical) -> Error {
+    Error::Unstable {
+        t: e.t,
+        location: format!("cell {:?} (x = {:?} m)", e.cell, e.position),
+        detail: format!(
+            "rho = {:e} kg/m3, u = {:?} m/s, p = {:e} Pa",
+            e.rho, e.u, e.p
+        ),
+    }
+}
+
+/// Runs the case and writes its outputs into `ctx.out_dir`.
+pub fn run(case: &GasCase, ctx: &RunContext) -> Result<RunReport> {
+    match case.dimension() {
+        1 => run_in::<1>(case, ctx),
+        2 => run_in::<2>(case, ctx),
+        _ => run_in::<3>(case, ctx),
+    }
+}
+
+/// Writers of the fields at output times.
+struct Recorder<'a> {
+    dir: &'a Path,
+    profiles: CsvWriter,
+    vtk: Option<Vec<(f64, String)>>,
+}
+
+impl Recorder<'_> {
+    fn record<const D: usize>(&mut self, solver: &Solver<D>) -> Result<Profile> {
+        let t = solver.time();
+        let profile = Profile::of(solver);
+        for i in 0..profile.x.len() {
+            self.profiles.row(&[
+                t,
+                profile.x[i],
+                profile.rho[i],
+                profile.u[i],
+                profile.p[i],
+                profile.temperature[i],
+                profile.eps[i],
+            ])?;
+        }
+        if let Some(series) = &mut self.vtk {
+            let file = format!("gas_{:04}.vti", series.len());
+            write_vti(&self.dir.join("vtk").join(&file), solver)?;
+            series.push((t, file));
+        }
+        Ok(profile)
+    }
+
+    fn finish(self) -> Result<()> {
+        self.profiles.finish()?;
+        if let Some(series) = &self.vtk {
+            pvd::write_series(&self.dir.join("vtk").join("series.pvd"), series)?;
+        }
+        Ok(())
+    }
+}
+
+fn write_vti<const D: usize>(path: &Path, solver: &Solver<D>) -> Result<()> {
+    let grid = solver.grid();
+    let w = solver.primitives();
+    let gas = solver.gas();
+    let cells: Vec<usize> = grid.interior_indices().collect();
+    let take = |v: &[f64]| -> Vec<f64> { cells.iter().map(|&c| v[c]).collect() };
+    let temperature: Vec<f64> = cells
+        .iter()
+        .map(|&c| gas.temperature(w.rho[c], w.p[c]))
+        .collect();
+    let mut fields = vec![
+        ("rho".to_string(), take(&w.rho)),
+        ("p".to_string(), take(&w.p)),
+        ("T".to_string(), temperature),
+        ("eps".to_string(), take(&solver.porosity().eps)),
+    ];
+    for (k, axis) in ["x", "y", "z"].iter().enumerate().take(D) {
+        fields.push((format!("u_{axis}"), take(&w.u[k])));
+    }
+    let pad = |f: &dyn Fn(usize) -> f64, default: f64| -> [f64; 3] {
+        std::array::from_fn(|k| if k < D { f(k) } else { default })
+    };
+    let named: Vec<(&str, &[f64])> = fields
+        .iter()
+        .map(|(n, v)| (n.as_str(), v.as_slice()))
+        .collect();
+    vti::write_image(
+        path,
+        std::array::from_fn(|k| if k < D { grid.cells[k] } else { 1 }),
+        pad(&|k| grid.lower[k], 0.0),
+        pad(&|k| grid.dx[k], grid.dx[0]),
+        &named,
+    )
+}
+
+fn run_in<const D: usize>(case: &GasCase, ctx: &RunContext) -> Result<RunReport> {
+    let Setup {
+        mut solver,
+        reference,
+    } = setup::<D>(case)?;
+    let dir = &ctx.out_dir;
+    let vtk = (D > 1 && case.output.vtk).then(Vec::new);
+    if vtk.is_some() {
+        output::create_dir(&dir.join("vtk"))?;
+    }
+    let mut recorder = Recorder {
+        dir,
+        profiles: CsvWriter::create(
+            &dir.join("profiles.csv"),
+            &["t", "x", "rho", "u", "p", "T", "eps"],
+        )?,
+        vtk,
+    };
+    let axes = ["x", "y", "z"];
+    let mut header = vec!["t".to_string(), "mass".to_string()];
+    header.extend((0..D).map(|k| format!("momentum_{}", axes[k])));
+    header.extend(["energy", "mass_outflow", "energy_outflow"].map(String::from));
+    let header: Vec<&str> = header.iter().map(String::as_str).collect();
+    let mut history = CsvWriter::create(&dir.join("history.csv"), &header)?;
+    let write_history = |history: &mut CsvWriter, solver: &Solver<D>| {
+        let totals = solver.totals();
+        let out = solver.boundary_outflow();
+        let mut row = vec![solver.time(), totals.mass];
+        row.extend(totals.momentum);
+        row.extend([totals.energy, out.mass, out.energy]);
+        history.row(&row)
+    };
+    let initial_totals = solver.totals();
+    recorder.record(&solver)?;
+    write_history(&mut history, &solver)?;
+
+    let t_end = case.time.t_end;
+    let fixed = case.time.steps;
+    let mut outputs: Vec<f64> = case.output.times.clone();
+    outputs.sort_by(f64::total_cmp);
+    outputs.dedup();
+    let rows = case.output.history_rows.max(1);
+    let mut progress = Progress::new(1000, &case.name, ctx.quiet);
+    let mut loop_seconds = 0.0;
+    let mut next_output = 0;
+    let mut next_history = 1u64;
+    let mut stepped_any = false;
+    loop {
+        let t = solver.time();
+        let steps = solver.steps();
+        let done = match fixed {
+            Some(n) => steps >= n,
+            None => t >= t_end * (1.0 - 1e-12),
+        };
+        if done {
+            break;
+        }
+        let mut dt = solver.stable_dt();
+        if fixed.is_none() {
+            let target = outputs
+                .get(next_output)
+                .copied()
+                .unwrap_or(t_end)
+                .min(t_end);
+            if t + dt >= target * (1.0 - 1e-12) {
+                dt = target - t;
+            }
+        }
+        let start = Instant::now();
+        let stepped = solver.step(dt);
+        loop_seconds += start.elapsed().as_secs_f64();
+        if let Err(e) = stepped {
+            // keep the last good state (the solver is back at the start of the failed step)
+            recorder.record(&solver)?;
+            recorder.finish()?;
+            history.finish()?;
+            return Err(unstable(&e));
+        }
+        let t = solver.time();
+        let fraction = match fixed {
+            Some(n) => solver.steps() as f64 / n as f64,
+            None => t / t_end,
+        };
+        if fraction >= next_history as f64 / rows as f64 {
+            write_history(&mut history, &solver)?;
+            next_history = (fraction * rows as f64).floor() as u64 + 1;
+        }
+        if fixed.is_none()
+            && next_output < outputs.len()
+            && t >= outputs[next_output] * (1.0 - 1e-12)
+        {
+            if outputs[next_output] < t_end * (1.0 - 1e-12) {
+                recorder.record(&solver)?;
+            }
+            next_output += 1;
+        }
+        progress.set((1000.0 * fraction) as u64);
+        stepped_any = true;
+    }
+    progress.finish();
+    let profile = if stepped_any {
+        let p = recorder.record(&solver)?;
+        write_history(&mut history, &solver)?;
+        p
+    } else {
+        Profile::of(&solver)
+    };
+    recorder.finish()?;
+    history.finish()?;
+
+    let results = results(
+        case,
+        &solver,
+        &profile,
+        reference.as_ref(),
+        &initial_totals,
+        loop_seconds,
+    );
+    if case.output.plots {
+        write_plots(dir, case, &solver, &profile, reference.as_ref())?;
+    }
+    Ok(RunReport {
+        steps: solver.steps(),
+        wall_seconds: loop_seconds,
+        seed: None,
+        results,
+    })
+}
+
+/// Exact cell values of the final profile, if the case has a reference.
+fn exact_profile<const D: usize>(
+    solver: &Solver<D>,
+    profile: &Profile,
+    reference: Option<&Reference>,
+) -> Option<Vec<Primitive<1>>> {
+    let dx = solver.grid().dx[0];
+    let t = solver.time();
+    reference.map(|r| {
+        profile
+            .x
+            .iter()
+            .map(|&x| r.cell_value(x - 0.5 * dx, x + 0.5 * dx, t))
+            .collect()
+    })
+}
+
+fn results<const D: usize>(
+    case: &GasCase,
+    solver: &Solver<D>,
+    profile: &Profile,
+    reference: Option<&Reference>,
+    initial: &super::solver::Totals<D>,
+    loop_seconds: f64,
+) -> Map<String, Value> {
+    let grid = solver.grid();
+    let cells = grid.interior_len();
+    let mut r = Map::new();
+    r.insert("cells".into(), cells.into());
+    r.insert("dimension".into(), D.into());
+    r.insert("t_end".into(), json_number(solver.time()));
+    r.insert(
+        "cell_updates_per_second".into(),
+        json_number(cells as f64 * solver.steps() as f64 / loop_seconds),
+    );
+    let now = solver.totals();
+    let out = solver.boundary_outflow();
+    r.insert(
+        "mass_rel_error".into(),
+        json_number((now.mass + out.mass - initial.mass).abs() / initial.mass),
+    );
+    r.insert(
+        "energy_rel_error".into(),
+        json_number((now.energy + out.energy - initial.energy).abs() / initial.energy),
+    );
+    let w = solver.primitives();
+    let speed = grid
+        .interior_indices()
+        .map(|c| (0..D).map(|k| w.u[k][c] * w.u[k][c]).sum::<f64>().sqrt())
+        .fold(0.0, f64::max);
+    r.insert("max_speed".into(), json_number(speed));
+    if D > 1 {
+        // how far any cell's density is from its x-row's span average (0 for planar flow)
+        let nx = grid.cells[0];
+        let variation = grid
+            .row_starts()
+            .flat_map(|start| (0..nx).map(move |i| (start + i, i)))
+            .map(|(c, i)| ((w.rho[c] - profile.rho[i]) / profile.rho[i]).abs())
+            .fold(0.0, f64::max);
+        r.insert("span_variation".into(), json_number(variation));
+    }
+    let min = |v: &[f64]| {
+        grid.interior_indices()
+            .map(|c| v[c])
+            .fold(f64::INFINITY, f64::min)
+    };
+    r.insert("min_rho".into(), json_number(min(&w.rho)));
+    r.insert("min_p".into(), json_number(min(&w.p)));
+    let l1 = exact_profile(solver, profile, reference).map(|exact| {
+        let dx = grid.dx[0];
+        let mut e = [0.0; 3];
+        for (i, x) in exact.iter().enumerate() {
+            e[0] += (profile.rho[i] - x.rho).abs() * dx;
+            e[1] += (profile.u[i] - x.u[0]).abs() * dx;
+            e[2] += (profile.p[i] - x.p).abs() * dx;
+        }
+        let mut m = Map::new();
+        for (k, name) in ["rho", "u", "p"].iter().enumerate() {
+            m.insert((*name).into(), json_number(e[k]));
+        }
+        Value::Object(m)
+    });
+    r.insert("l1_error".into(), l1.unwrap_or(Value::Null));
+    if let Some(reference @ Reference::Reflection { reflected, .. }) = reference {
+        let gas = solver.gas();
+        let g = case.gas.gamma;
+        r.insert(
+            "reflected_p_eq16".into(),
+            json_number(theory::reflected_pressure(
+                case.initial.mach,
+                g,
+                case.gas.p0,
+            )),
+        );
+        r.insert(
+            "reflected_T_eq26".into(),
+            json_number(theory::reflected_temperature(
+                case.initial.mach,
+                g,
+                case.gas.t0,
+            )),
+        );
+        r.insert("reflected_p_exact".into(), json_number(reflected.p_star));
+        r.insert(
+            "reflected_T_exact".into(),
+            json_number(gas.temperature(reflected.rho_star(true), reflected.p_star)),
+        );
+        // measured: the middle 40 % between the reflected shock and the wall, away from the
+        // shock's smearing and the wall-heating error of shock capturing
+        let measured = reference.reflected_shock(solver.time()).and_then(|x_r| {
+            let wall = grid.upper[0];
+            let (a, b) = (x_r + 0.3 * (wall - x_r), wall - 0.3 * (wall - x_r));
+            let inside: Vec<usize> = (0..profile.x.len())
+                .filter(|&i| profile.x[i] >= a && profile.x[i] <= b)
+                .collect();
+            (!inside.is_empty()).then(|| {
+                let n = inside.len() as f64;
+                (
+                    inside.iter().map(|&i| profile.p[i]).sum::<f64>() / n,
+                    inside.iter().map(|&i| profile.temperature[i]).sum::<f64>() / n,
+                )
+            })
+        });
+        r.insert(
+            "reflected_p".into(),
+            measured.map_or(Value::Null, |m| json_number(m.0)),
+        );
+        r.insert(
+            "reflected_T".into(),
+            measured.map_or(Value::Null, |m| json_number(m.1)),
+        );
+    }
+    let n = solver.numerics();
+    r.insert(
+        "reconstruction".into(),
+        match n.reconstruction {
+            ReconstructionKind::Weno5 => "weno5",
+            ReconstructionKind::WenoZ => "wenoz",
+            ReconstructionKind::FirstOrder => "first-order",
+        }
+        .into(),
+    );
+    r.insert(
+        "riemann".into(),
+        match n.riemann {
+            RiemannKind::Hll => "hll",
+            RiemannKind::Hllc => "hllc",
+        }
+        .into(),
+    );
+    r
+}
+
+fn write_plots<const D: usize>(
+    dir: &Path,
+    case: &GasCase,
+    solver: &Solver<D>,
+    profile: &Profile,
+    reference: Option<&Reference>,
+) -> Result<()> {
+    let dir = dir.join("plots");
+    output::create_dir(&dir)?;
+    let exact = exact_profile(solver, profile, reference);
+    let t = solver.time();
+    let span = if D > 1 { ", span-averaged" } else { "" };
+    type Field<'a> = (&'a str, &'a str, &'a [f64], fn(&Primitive<1>) -> f64);
+    let fields: [Field; 3] = [
+        ("rho", "density (kg/m3)", &profile.rho, |w| w.rho),
+        ("u", "velocity (m/s)", &profile.u, |w| w.u[0]),
+        ("p", "pressure (Pa)", &profile.p, |w| w.p),
+    ];
+    for (name, label, values, pick) in fields {
+        let mut chart = Chart {
+            title: format!("{}: {name} at t = {t:.4e} s{span}", case.name),
+            x_label: "x (m)".into(),
+            y_label: label.into(),
+            ..Chart::default()
+        };
+        chart.series.push(Series::new(
+            "solver",
+            profile
+                .x
+                .iter()
+                .copied()
+                .zip(values.iter().copied())
+                .collect(),
+            Style::Line,
+        ));
+        if let Some(exact) = &exact {
+            chart.series.push(Series::new(
+                "exact",
+                profile
+                    .x
+                    .iter()
+                    .copied()
+                    .zip(exact.iter().map(pick))
+                    .collect(),
+                Style::Dashed,
+            ));
+        }
+        plot::write_png(&dir.join(format!("{name}.png")), &chart)?;
+    }
+    Ok(())
+}
