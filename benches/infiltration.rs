@@ -26,9 +26,13 @@ fn appendix_a(c: &mut Criterion) {
     let mut group = c.benchmark_group("infiltration");
     group.sample_size(10);
     let explicit = case(&[]);
-    group.bench_function("explicit C-1.56-0.5 500 nodes x 120000 steps", |b| b.iter(|| solve(&explicit)));
+    group.bench_function("explicit C-1.56-0.5 500 nodes x 120000 steps", |b| {
+        b.iter(|| solve(&explicit))
+    });
     let implicit = case(&["numerics.scheme=implicit", "numerics.dt=1e-5"]);
-    group.bench_function("implicit C-1.56-0.5 dt 10us 1200 steps", |b| b.iter(|| solve(&implicit)));
+    group.bench_function("implicit C-1.56-0.5 dt 10us 1200 steps", |b| {
+        b.iter(|| solve(&implicit))
+    });
     group.finish();
 }
 

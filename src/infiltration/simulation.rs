@@ -36,8 +36,6 @@ pub struct Simulation {
     steps_since_base: u64,
     column: Column,
     scratch: Vec<f64>,
-    flux: Vec<f64>,
-    conductance: Vec<f64>,
     workspace: implicit::Workspace,
 }
 
@@ -64,8 +62,6 @@ impl Simulation {
             time_base: 0.0,
             steps_since_base: 0,
             column,
-            flux: vec![0.0; nodes - 1],
-            conductance: vec![0.0; nodes - 1],
             workspace: implicit::Workspace::new(nodes),
         }
     }
@@ -130,14 +126,7 @@ impl Simulation {
             let faces = self.active_faces();
             let sample = (self.steps % STABILITY_SAMPLE == 0)
                 .then(|| explicit::stability(&self.column, &self.pressure, faces).number);
-            let exceeded = explicit::step(
-                &self.column,
-                &self.pressure,
-                &mut self.scratch,
-                &mut self.flux,
-                &mut self.conductance,
-                faces,
-            );
+            let exceeded = explicit::step(&self.column, &self.pressure, &mut self.scratch, faces);
             if !exceeded {
                 self.max_stability = self.max_stability.max(sample.unwrap_or(0.0));
                 std::mem::swap(&mut self.pressure, &mut self.scratch);
@@ -167,8 +156,13 @@ impl Simulation {
             self.steps_since_base = 0;
             self.dt *= 0.5;
             let t_next = self.next_time();
-            self.column
-                .advance(&self.problem, self.dt, t, t_next, face_time(self.scheme, t, t_next));
+            self.column.advance(
+                &self.problem,
+                self.dt,
+                t,
+                t_next,
+                face_time(self.scheme, t, t_next),
+            );
         }
     }
 
