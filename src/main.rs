@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use clap::{Parser, Subcommand, ValueEnum};
+use clap::{Args, Parser, Subcommand, ValueEnum};
 
 use shockbed::case::{self, CaseError, Source, builtin};
 use shockbed::run::{RunContext, run_case};
@@ -31,15 +31,8 @@ enum Command {
         /// Output folder (default out/<case name>/).
         #[arg(long)]
         out: Option<PathBuf>,
-        /// Override a key: --set column.phi0=0.55 (repeatable).
-        #[arg(long = "set", value_name = "KEY=VALUE")]
-        set: Vec<String>,
-        /// Worker threads (default: one per core).
-        #[arg(long)]
-        threads: Option<usize>,
-        /// No progress bar or status lines.
-        #[arg(long)]
-        quiet: bool,
+        #[command(flatten)]
+        options: RunOptions,
     },
     /// List the built-in cases.
     Cases,
@@ -80,19 +73,43 @@ enum Command {
     },
     /// Run a model over a set of cases in parallel.
     Sweep {
+        /// The model to run (infiltration).
         #[arg(long)]
         model: String,
+        /// The set of cases (table1: every row of the paper's Table 1).
         #[arg(long, default_value = "table1")]
         over: String,
+        /// Output folder: one sub-folder per case, sweep.csv and plots/.
         #[arg(long, default_value = "out/sweep")]
         out: PathBuf,
-        #[arg(long = "set", value_name = "KEY=VALUE")]
-        set: Vec<String>,
-        #[arg(long)]
-        threads: Option<usize>,
-        #[arg(long)]
-        quiet: bool,
+        #[command(flatten)]
+        options: RunOptions,
     },
+}
+
+/// Options shared by the commands that run cases.
+#[derive(Args)]
+struct RunOptions {
+    /// Override a key: --set column.phi0=0.55 (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+    /// Worker threads (default: one per core).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// No progress bar or status lines.
+    #[arg(long)]
+    quiet: bool,
+}
+
+impl RunOptions {
+    fn threads(&self) -> Result<Option<usize>, CaseError> {
+        match self.threads {
+            Some(0) => Err(CaseError::Argument(
+                "--threads 0: must be at least 1".into(),
+            )),
+            t => Ok(t),
+        }
+    }
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -129,27 +146,22 @@ fn execute(command: Command) -> Result<(), Error> {
             file,
             case,
             out,
-            set,
-            threads,
-            quiet,
+            options,
         } => {
             let source = match (file, case) {
                 (Some(f), _) => Source::from_file(&f)?,
                 (None, Some(name)) => builtin::find(&name)?.source(),
                 (None, None) => builtin::find(builtin::DEFAULT_CASE)?.source(),
             };
-            let case = case::load(&source, &set)?;
-            if threads == Some(0) {
-                return Err(CaseError::Argument("--threads 0: must be at least 1".into()).into());
-            }
+            let case = case::load(&source, &options.set)?;
             let out_dir = out.unwrap_or_else(|| PathBuf::from("out").join(case.name()));
             let ctx = RunContext {
                 out_dir: out_dir.clone(),
-                quiet,
-                threads,
+                quiet: options.quiet,
+                threads: options.threads()?,
             };
             let report = run_case(&case, &ctx)?;
-            if !quiet {
+            if !options.quiet {
                 eprintln!(
                     "{}: {} steps in {:.3} s; outputs in {}",
                     case.name(),
@@ -217,13 +229,12 @@ fn execute(command: Command) -> Result<(), Error> {
             model,
             over,
             out,
-            set,
-            threads,
-            quiet,
+            options,
         } => {
             sweep::check_model(&model, &over)?;
-            let rows = sweep::infiltration_table1(&out, &set, threads)?;
-            if !quiet {
+            let start = std::time::Instant::now();
+            let rows = sweep::infiltration_table1(&out, &options.set, options.threads()?)?;
+            if !options.quiet {
                 for r in &rows {
                     let got = r.theta_plateau.map_or("-".into(), |t| format!("{t:.4}"));
                     eprintln!(
@@ -231,7 +242,12 @@ fn execute(command: Command) -> Result<(), Error> {
                         r.case, r.theta_plateau_iso
                     );
                 }
-                eprintln!("wrote {}", out.join("sweep.csv").display());
+                eprintln!(
+                    "{} cases in {:.2} s; wrote {}",
+                    rows.len(),
+                    start.elapsed().as_secs_f64(),
+                    out.join("sweep.csv").display()
+                );
             }
             Ok(())
         }
