@@ -94,18 +94,20 @@ pub fn step(
     }
 }
 
-/// Solves a tridiagonal system in place (Thomas algorithm); the solution replaces `rhs`.
-/// `lower[0]` and `upper[n−1]` are ignored.
+/// Solves a tridiagonal system in place (Thomas algorithm); the solution replaces `rhs` and
+/// `diag` is left holding the reciprocals of the eliminated pivots. `lower[0]` and
+/// `upper[n−1]` are ignored. One division per row, on the forward sweep only.
 pub fn thomas(lower: &mut [f64], diag: &mut [f64], upper: &mut [f64], rhs: &mut [f64]) {
     let n = diag.len();
+    diag[0] = 1.0 / diag[0];
     for i in 1..n {
-        let m = lower[i] / diag[i - 1];
-        diag[i] -= m * upper[i - 1];
+        let m = lower[i] * diag[i - 1];
+        diag[i] = 1.0 / (diag[i] - m * upper[i - 1]);
         rhs[i] -= m * rhs[i - 1];
     }
-    rhs[n - 1] /= diag[n - 1];
+    rhs[n - 1] *= diag[n - 1];
     for i in (0..n - 1).rev() {
-        rhs[i] = (rhs[i] - upper[i] * rhs[i + 1]) / diag[i];
+        rhs[i] = (rhs[i] - upper[i] * rhs[i + 1]) * diag[i];
     }
 }
 

@@ -204,10 +204,16 @@ fn results(
             "max_stability_number".into(),
             json_number(sim.max_stability),
         ),
-        Scheme::Implicit => r.insert(
-            "max_newton_iterations".into(),
-            sim.max_newton_iterations.into(),
-        ),
+        Scheme::Implicit => {
+            r.insert(
+                "max_newton_iterations".into(),
+                sim.max_newton_iterations.into(),
+            );
+            r.insert(
+                "mean_newton_iterations".into(),
+                json_number(sim.newton_iterations as f64 / sim.steps.max(1) as f64),
+            )
+        }
     };
     if c.rigid {
         let reference = similarity_reference(problem);

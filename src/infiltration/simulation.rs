@@ -29,6 +29,8 @@ pub struct Simulation {
     pub max_stability: f64,
     /// Most Newton iterations one implicit step needed.
     pub max_newton_iterations: usize,
+    /// Newton iterations of all implicit steps together.
+    pub newton_iterations: u64,
     /// Highest node where P ≠ P0 (the disturbance only grows).
     disturbed: usize,
     /// t = time_base + steps_since_base · dt, exact multiples between Δt changes.
@@ -59,6 +61,7 @@ impl Simulation {
             disturbed: 0,
             max_stability: 0.0,
             max_newton_iterations: 0,
+            newton_iterations: 0,
             time_base: 0.0,
             steps_since_base: 0,
             column,
@@ -191,6 +194,7 @@ impl Simulation {
             });
         }
         self.max_newton_iterations = self.max_newton_iterations.max(outcome.iterations);
+        self.newton_iterations += outcome.iterations as u64;
         std::mem::swap(&mut self.pressure, &mut self.scratch);
         Ok(())
     }
