@@ -75,7 +75,7 @@ fn out_of_range_values_name_key_value_line_and_range() {
         message("[column]\nlength = -0.5\n").contains("column.length = -0.5: must be positive")
     );
     assert!(message("[time]\nt_end = -1e-3\n").contains("time.t_end = -0.001: must be positive"));
-    assert!(message("[gas]\nmu = -1.8e-5\n").contains("gas.mu = -0.000018: must be positive"));
+    assert!(message("[gas]\nmu = -1.8e-5\n").contains("gas.mu = -1.8e-5: must be positive"));
     assert!(message("[shock]\nmach = 1.0\n").contains("shock.mach = 1: must be above 1"));
     assert!(message("[front]\nwidth = 0\n").contains("front.width = 0: must be positive"));
     assert!(message("[numerics]\ndt = 0\n").contains("numerics.dt = 0: must be positive"));

@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{Invalid, require_positive};
+use super::{Invalid, num, require_positive};
 
 /// `[gas]`: the ideal gas and the ambient state ahead of the shock (SI units).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -39,7 +39,11 @@ impl Default for GasProperties {
 impl GasProperties {
     pub fn validate(&self) -> Result<(), Invalid> {
         if !(self.gamma > 1.0 && self.gamma.is_finite()) {
-            return Err(Invalid::new("gas.gamma", self.gamma, "must be above 1"));
+            return Err(Invalid::new(
+                "gas.gamma",
+                num(self.gamma),
+                "must be above 1",
+            ));
         }
         require_positive("gas.R", self.r_gas)?;
         require_positive("gas.mu", self.mu)?;

@@ -3,7 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::common::GasProperties;
-use super::{Invalid, Validate, require_open, require_positive};
+use super::{Invalid, Validate, num, require_open, require_positive};
 
 /// A complete infiltration case; every table has the documented defaults (Appendix A, C-1.56-0.5).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -220,7 +220,7 @@ impl Validate for InfiltrationCase {
         if !(self.shock.mach > 1.0 && self.shock.mach.is_finite()) {
             return Err(Invalid::new(
                 "shock.mach",
-                self.shock.mach,
+                num(self.shock.mach),
                 "must be above 1 (a shock)",
             ));
         }
@@ -228,7 +228,7 @@ impl Validate for InfiltrationCase {
             if !(bar * 1e5 > self.gas.p0 && bar.is_finite()) {
                 return Err(Invalid::new(
                     "shock.P_r_bar",
-                    bar,
+                    num(bar),
                     format!("must be above gas.P0 ({} bar)", self.gas.p0 / 1e5),
                 ));
             }
@@ -254,7 +254,7 @@ impl Validate for InfiltrationCase {
         if intervals < 4.0 {
             return Err(Invalid::new(
                 "numerics.dx",
-                n.dx,
+                num(n.dx),
                 format!(
                     "must give at least 4 intervals over column.length ({})",
                     c.length
@@ -264,7 +264,7 @@ impl Validate for InfiltrationCase {
         if (intervals - intervals.round()).abs() > 1e-6 * intervals {
             return Err(Invalid::new(
                 "numerics.dx",
-                n.dx,
+                num(n.dx),
                 format!(
                     "must divide column.length ({}) into whole intervals",
                     c.length
@@ -274,7 +274,7 @@ impl Validate for InfiltrationCase {
         if !c.rigid && n.dx > self.front.width {
             return Err(Invalid::new(
                 "numerics.dx",
-                n.dx,
+                num(n.dx),
                 format!(
                     "too coarse to resolve the front: must not exceed front.width ({})",
                     self.front.width
@@ -287,7 +287,7 @@ impl Validate for InfiltrationCase {
             if !(t > 0.0 && t <= self.time.t_end) {
                 return Err(Invalid::new(
                     "output.times",
-                    t,
+                    num(t),
                     format!(
                         "each time must lie in (0, time.t_end = {}]",
                         self.time.t_end

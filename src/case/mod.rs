@@ -89,6 +89,11 @@ impl fmt::Display for Invalid {
     }
 }
 
+/// A number as a message shows it: the shortest form that reads back the same (`1e-7`).
+pub fn num(value: f64) -> String {
+    crate::output::csv::format_number(value)
+}
+
 /// Checks `lo < value < hi` (open interval) and names the key otherwise.
 pub fn require_open(key: &str, value: f64, lo: f64, hi: f64) -> Result<(), Invalid> {
     if value > lo && value < hi && value.is_finite() {
@@ -107,7 +112,7 @@ pub fn require_positive(key: &str, value: f64) -> Result<(), Invalid> {
     if value > 0.0 && value.is_finite() {
         Ok(())
     } else {
-        Err(Invalid::new(key, value, "must be positive"))
+        Err(Invalid::new(key, num(value), "must be positive"))
     }
 }
 

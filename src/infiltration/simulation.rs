@@ -142,7 +142,7 @@ impl Simulation {
                 return Err(Error::Case(CaseError::Limit {
                     invalid: Invalid::new(
                         "numerics.dt",
-                        self.dt,
+                        crate::case::num(self.dt),
                         format!(
                             "the explicit scheme is unstable here (stability number r = {:.3} > 1 at t = {t:.4e} s, x = {:.4} m); \
                              the limit is numerics.dt <= {:.3e} s. Use a smaller numerics.dt, numerics.adaptive = true, \
