@@ -29,6 +29,8 @@ pub struct Simulation {
     pub max_stability: f64,
     /// Most Newton iterations one implicit step needed.
     pub max_newton_iterations: usize,
+    /// Newton iterations of all implicit steps together.
+    pub newton_iterations: u64,
     /// Highest node where P ≠ P0 (the disturbance only grows).
     disturbed: usize,
     /// t = time_base + steps_since_base · dt, exact multiples between Δt changes.
@@ -36,8 +38,6 @@ pub struct Simulation {
     steps_since_base: u64,
     column: Column,
     scratch: Vec<f64>,
-    flux: Vec<f64>,
-    conductance: Vec<f64>,
     workspace: implicit::Workspace,
 }
 
@@ -61,11 +61,10 @@ impl Simulation {
             disturbed: 0,
             max_stability: 0.0,
             max_newton_iterations: 0,
+            newton_iterations: 0,
             time_base: 0.0,
             steps_since_base: 0,
             column,
-            flux: vec![0.0; nodes - 1],
-            conductance: vec![0.0; nodes - 1],
             workspace: implicit::Workspace::new(nodes),
         }
     }
@@ -130,14 +129,7 @@ impl Simulation {
             let faces = self.active_faces();
             let sample = (self.steps % STABILITY_SAMPLE == 0)
                 .then(|| explicit::stability(&self.column, &self.pressure, faces).number);
-            let exceeded = explicit::step(
-                &self.column,
-                &self.pressure,
-                &mut self.scratch,
-                &mut self.flux,
-                &mut self.conductance,
-                faces,
-            );
+            let exceeded = explicit::step(&self.column, &self.pressure, &mut self.scratch, faces);
             if !exceeded {
                 self.max_stability = self.max_stability.max(sample.unwrap_or(0.0));
                 std::mem::swap(&mut self.pressure, &mut self.scratch);
@@ -150,7 +142,7 @@ impl Simulation {
                 return Err(Error::Case(CaseError::Limit {
                     invalid: Invalid::new(
                         "numerics.dt",
-                        self.dt,
+                        crate::case::num(self.dt),
                         format!(
                             "the explicit scheme is unstable here (stability number r = {:.3} > 1 at t = {t:.4e} s, x = {:.4} m); \
                              the limit is numerics.dt <= {:.3e} s. Use a smaller numerics.dt, numerics.adaptive = true, \
@@ -167,8 +159,13 @@ impl Simulation {
             self.steps_since_base = 0;
             self.dt *= 0.5;
             let t_next = self.next_time();
-            self.column
-                .advance(&self.problem, self.dt, t, t_next, face_time(self.scheme, t, t_next));
+            self.column.advance(
+                &self.problem,
+                self.dt,
+                t,
+                t_next,
+                face_time(self.scheme, t, t_next),
+            );
         }
     }
 
@@ -197,6 +194,7 @@ impl Simulation {
             });
         }
         self.max_newton_iterations = self.max_newton_iterations.max(outcome.iterations);
+        self.newton_iterations += outcome.iterations as u64;
         std::mem::swap(&mut self.pressure, &mut self.scratch);
         Ok(())
     }
