@@ -625,37 +625,45 @@ impl Outflow {
     }
 }
 
-/// The portable sweep, or one compiled for AVX2 + FMA when the processor has them (runtime
-/// detection; the kernels are `#[inline(always)]`, so they are compiled for the feature set
-/// of the function they land in). Results differ between the two only by FMA rounding.
+/// The sweep compiled for AVX-512F, AVX2 or the baseline, chosen by run-time detection (the
+/// kernels are `#[inline(always)]`, so they are compiled for the feature set of the function
+/// they land in). No fused multiply-add is formed, so every path gives the same bits.
 fn sweep_for<const D: usize>(numerics: &Numerics) -> SweepFn<D> {
+    // One instantiation per instruction set; `$feature` is a string literal.
+    macro_rules! isa {
+        ($name:ident, $entry:ident, $feature:literal, $r:ty, $s:ty) => {
+            #[target_feature(enable = $feature)]
+            fn $name<const D: usize>(
+                ctx: &Ctx<'_, D>,
+                block: &Range<usize>,
+                scratch: &mut Scratch<D>,
+                target: &SharedMut<D>,
+                update: Update,
+            ) -> Outflow {
+                sweep_block::<D, $r, $s>(ctx, block, scratch, target, update)
+            }
+            fn $entry<const D: usize>(
+                ctx: &Ctx<'_, D>,
+                block: &Range<usize>,
+                scratch: &mut Scratch<D>,
+                target: &SharedMut<D>,
+                update: Update,
+            ) -> Outflow {
+                // SAFETY: only chosen after detecting the feature at run time.
+                unsafe { $name::<D>(ctx, block, scratch, target, update) }
+            }
+        };
+    }
     macro_rules! pick {
         ($r:ty, $s:ty) => {{
             #[cfg(target_arch = "x86_64")]
             {
-                #[target_feature(enable = "avx2,fma")]
-                fn avx2<const D: usize>(
-                    ctx: &Ctx<'_, D>,
-                    block: &Range<usize>,
-                    scratch: &mut Scratch<D>,
-                    target: &SharedMut<D>,
-                    update: Update,
-                ) -> Outflow {
-                    sweep_block::<D, $r, $s>(ctx, block, scratch, target, update)
+                isa!(avx512, avx512_entry, "avx512f", $r, $s);
+                isa!(avx2, avx2_entry, "avx2", $r, $s);
+                if std::arch::is_x86_feature_detected!("avx512f") {
+                    return avx512_entry::<D>;
                 }
-                fn avx2_entry<const D: usize>(
-                    ctx: &Ctx<'_, D>,
-                    block: &Range<usize>,
-                    scratch: &mut Scratch<D>,
-                    target: &SharedMut<D>,
-                    update: Update,
-                ) -> Outflow {
-                    // SAFETY: only chosen below after detecting AVX2 and FMA.
-                    unsafe { avx2::<D>(ctx, block, scratch, target, update) }
-                }
-                if std::arch::is_x86_feature_detected!("avx2")
-                    && std::arch::is_x86_feature_detected!("fma")
-                {
+                if std::arch::is_x86_feature_detected!("avx2") {
                     return avx2_entry::<D>;
                 }
             }
