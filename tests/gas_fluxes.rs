@@ -248,7 +248,7 @@ fn exact_solver_reproduces_toros_star_states() {
 }
 
 /// A shock of Mach M reflected from a wall: the exact solver's star state is Eqs 16 and 26
-/// (written out here; src/theory.rs carries them once merged) to round-off.
+/// (`theory::reflected_pressure` and `theory::reflected_temperature`) to round-off.
 #[test]
 fn exact_reflection_equals_eqs_16_and_26() {
     let g = 1.4;
@@ -270,13 +270,8 @@ fn exact_reflection_equals_eqs_16_and_26() {
             p: behind.p,
         };
         let e = ExactRiemann::new(towards, mirrored, g);
-        let m2 = mach * mach;
-        let p5 = (2.0 * g * m2 - (g - 1.0)) * ((3.0 * g - 1.0) * m2 - 2.0 * (g - 1.0))
-            / ((g + 1.0) * ((g - 1.0) * m2 + 2.0))
-            * 1e5;
-        let t5 = (2.0 * (g - 1.0) * m2 - (g - 3.0)) * ((3.0 * g - 1.0) * m2 - 2.0 * (g - 1.0))
-            / ((g + 1.0).powi(2) * m2)
-            * 298.0;
+        let p5 = shockbed::theory::reflected_pressure(mach, g, 1e5);
+        let t5 = shockbed::theory::reflected_temperature(mach, g, 298.0);
         assert!(
             (e.p_star - p5).abs() < 1e-10 * p5,
             "M {mach}: {} vs {p5}",
