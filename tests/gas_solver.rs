@@ -33,10 +33,7 @@ fn periodic_2d_conserves_mass_momentum_and_energy_to_round_off() {
             swirl,
         );
         let before = s.totals();
-        for _ in 0..100 {
-            let dt = s.stable_dt();
-            s.step(dt).unwrap();
-        }
+        cfl_steps(&mut s, 100);
         let after = s.totals();
         assert!(rel(after.mass, before.mass) < 1e-14, "{before:?} {after:?}");
         assert!(
@@ -65,10 +62,7 @@ fn periodic_with_porosity_conserves_mass_and_energy() {
         swirl,
     );
     let before = s.totals();
-    for _ in 0..100 {
-        let dt = s.stable_dt();
-        s.step(dt).unwrap();
-    }
+    cfl_steps(&mut s, 100);
     let after = s.totals();
     assert!(rel(after.mass, before.mass) < 1e-14);
     assert!(rel(after.energy, before.energy) < 1e-14);
@@ -109,10 +103,7 @@ fn gas_at_rest_in_a_porosity_jump_stays_at_rest() {
         |_| rest,
     )
     .unwrap();
-    for _ in 0..2000 {
-        let dt = s.stable_dt();
-        s.step(dt).unwrap();
-    }
+    cfl_steps(&mut s, 2000);
     let c0 = air.sound_speed(rest.rho, rest.p);
     for c in grid.interior_indices() {
         let w = s.primitive_at(c);
@@ -323,10 +314,7 @@ fn results_do_not_depend_on_the_thread_count() {
                 eps,
                 swirl,
             );
-            for _ in 0..20 {
-                let dt = s.stable_dt();
-                s.step(dt).unwrap();
-            }
+            cfl_steps(&mut s, 20);
             s.conserved().clone()
         })
     };

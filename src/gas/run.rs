@@ -207,27 +207,16 @@ pub fn setup<const D: usize>(case: &GasCase) -> Result<Setup<D>> {
     let (x_lo, x_hi) = (grid.lower[0], grid.upper[0]);
     let (init, shock) = initial(case, &gas, x_hi - x_lo, x_lo);
     let b = &case.boundary;
+    // an inflow face holds `[boundary] inflow`, or the initial state next to it, moving
+    // along the face's axis only
+    let face = |k: usize, kind: BoundaryKind, x: f64| {
+        let state = b.inflow.as_ref().map_or(init.at(x), slab);
+        let u = if k == 0 { state.u } else { 0.0 };
+        boundary(kind, Slab { u, ..state })
+    };
     let boundaries = Boundaries {
-        low: std::array::from_fn(|k| {
-            let face = b.inflow.as_ref().map_or(init.at(x_lo), slab);
-            boundary(
-                b.axis(k).0,
-                Slab {
-                    u: if k == 0 { face.u } else { 0.0 },
-                    ..face
-                },
-            )
-        }),
-        high: std::array::from_fn(|k| {
-            let face = b.inflow.as_ref().map_or(init.at(x_hi), slab);
-            boundary(
-                b.axis(k).1,
-                Slab {
-                    u: if k == 0 { face.u } else { 0.0 },
-                    ..face
-                },
-            )
-        }),
+        low: std::array::from_fn(|k| face(k, b.axis(k).0, x_lo)),
+        high: std::array::from_fn(|k| face(k, b.axis(k).1, x_hi)),
     };
     let p = &case.porosity;
     let porosity = Porosity::new(&grid, &boundaries, |x| match p.profile {

@@ -202,6 +202,24 @@ struct Ctx<'a, const D: usize> {
     troubled: &'a [u8],
 }
 
+/// What a sweep of `$solver` reads, with the stage source `$src` (a macro rather than a
+/// method, so the sweep's target can be borrowed mutably from another field at the same time).
+macro_rules! context {
+    ($solver:ident, $src:expr) => {
+        Ctx {
+            grid: &$solver.grid,
+            law: &$solver.law,
+            prim: &$solver.prim,
+            porosity: &$solver.porosity,
+            sources: $solver.sources.as_ref(),
+            regulariser: $solver.regulariser,
+            base: &$solver.state,
+            src: $src,
+            troubled: &$solver.troubled,
+        }
+    };
+}
+
 /// The compressible volume-averaged gas on a `D`-dimensional grid (SPEC §3.1).
 pub struct Solver<const D: usize> {
     grid: Grid<D>,
@@ -950,17 +968,7 @@ impl<const D: usize> Solver<D> {
     /// The right-hand side `L(U)` of the current state into `out` (stored-cell arrays; ghosts
     /// untouched). For benchmarks and tests; stepping does not use it.
     pub fn rhs(&mut self, out: &mut Fields<D>) {
-        let ctx = Ctx {
-            grid: &self.grid,
-            law: &self.law,
-            prim: &self.prim,
-            porosity: &self.porosity,
-            sources: self.sources.as_ref(),
-            regulariser: self.regulariser,
-            base: &self.state,
-            src: &self.state,
-            troubled: &self.troubled,
-        };
+        let ctx = context!(self, &self.state);
         self.sweeper.run(&ctx, out, Update::Rhs);
     }
 
@@ -980,17 +988,7 @@ impl<const D: usize> Solver<D> {
                     1 => (&self.stage, &mut self.spare),
                     _ => (&self.spare, &mut self.stage),
                 };
-                let ctx = Ctx {
-                    grid: &self.grid,
-                    law: &self.law,
-                    prim: &self.prim,
-                    porosity: &self.porosity,
-                    sources: self.sources.as_ref(),
-                    regulariser: self.regulariser,
-                    base: &self.state,
-                    src,
-                    troubled: &self.troubled,
-                };
+                let ctx = context!(self, src);
                 stage_outflow[k] = self.sweeper.run(&ctx, target, update);
                 let target: &Fields<D> = target;
                 let bad = Self::primitives_from(

@@ -36,6 +36,14 @@ pub fn solver<const D: usize>(
         .expect("physical initial state")
 }
 
+/// `n` steps at the CFL time step.
+pub fn cfl_steps<const D: usize>(solver: &mut Solver<D>, n: usize) {
+    for _ in 0..n {
+        let dt = solver.stable_dt();
+        solver.step(dt).expect("physical run");
+    }
+}
+
 /// Steps at the CFL time step up to exactly `t_end`.
 pub fn run_to<const D: usize>(solver: &mut Solver<D>, t_end: f64) {
     while solver.time() < t_end {
