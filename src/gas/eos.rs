@@ -40,7 +40,8 @@ impl IdealGas {
     /// Total energy per unit volume `ρE = p/(γ−1) + ρ|u|²/2` (J/m³).
     #[inline(always)]
     pub fn total_energy(&self, rho: f64, kinetic: f64, p: f64) -> f64 {
-        p / (self.gamma - 1.0) + rho * kinetic
+        // a multiply by the loop-invariant 1/(γ−1), which the compiler hoists out of face loops
+        p * (1.0 / (self.gamma - 1.0)) + rho * kinetic
     }
 
     /// Pressure from density, specific kinetic energy `|u|²/2` and total energy per volume.

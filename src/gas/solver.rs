@@ -888,14 +888,17 @@ impl<const D: usize> Solver<D> {
                         std::array::from_fn(|k| &q.momentum[k][start..][..len]);
                     let mut row_bad = false;
                     for f in 0..len {
-                        let r = mass[f] / eps[f];
+                        // two divisions a cell, the rest multiplies
+                        let inv_eps = 1.0 / eps[f];
+                        let inv_mass = 1.0 / mass[f];
+                        let r = mass[f] * inv_eps;
                         let mut kinetic = 0.0;
                         for (u, m) in u.iter_mut().zip(&momentum) {
-                            let v = m[f] / mass[f];
+                            let v = m[f] * inv_mass;
                             u[f] = v;
                             kinetic += 0.5 * v * v;
                         }
-                        let pf = gm1 * (energy[f] / eps[f] - r * kinetic);
+                        let pf = gm1 * (energy[f] * inv_eps - r * kinetic);
                         rho[f] = r;
                         p[f] = pf;
                         row_bad |= !physical(r, pf);
