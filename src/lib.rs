@@ -1,1 +1,2 @@
 //! shockbed: shock waves driving gas through granular media.
+pub mod parcels;

@@ -1,0 +1,23 @@
+//! DEM parcels (SPEC §3.2): store, contact law, walls, neighbour search, Verlet stepper, packing, Voronoi.
+//!
+//! One source for 2D and 3D: every type carries the dimension as a const generic `D`
+//! and vectors are `[f64; D]`. The solver stands alone (`model = "dem"`); CMP-PIC drives
+//! it through [`ExternalAcceleration`], one acceleration per parcel per step.
+
+pub mod boundary;
+pub mod cell_list;
+pub mod contact;
+pub mod forces;
+pub mod packing;
+pub mod profile;
+pub mod random;
+pub mod store;
+pub mod verlet;
+pub mod voronoi;
+
+pub use boundary::{Domain, Wall};
+pub use cell_list::{CellGrid, NeighbourList};
+pub use contact::ContactLaw;
+pub use packing::{Packing, PackingError, PackingSpec};
+pub use store::{MassModel, Parcels};
+pub use verlet::{ConstantAcceleration, ExternalAcceleration, Instability, NoExternal, Simulation};
