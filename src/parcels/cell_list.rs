@@ -22,8 +22,21 @@ pub struct CellGrid<const D: usize> {
 }
 
 impl<const D: usize> CellGrid<D> {
-    /// Grid over `domain` with cells no narrower than `min_size` [m] (at least one cell per axis).
-    pub fn new(domain: &Domain<D>, min_size: f64) -> Self {
+    /// Grid over `domain` with cells no narrower than `min_size` [m] (at least one cell per
+    /// axis), widened where needed so that there are at most `max_cells` (a sparse box
+    /// must not cost memory in proportion to its volume).
+    pub fn new(domain: &Domain<D>, min_size: f64, max_cells: usize) -> Self {
+        let mut size = min_size;
+        loop {
+            let grid = Self::with_size(domain, size);
+            if grid.len() <= max_cells.max(1) {
+                return grid;
+            }
+            size *= 1.25;
+        }
+    }
+
+    fn with_size(domain: &Domain<D>, min_size: f64) -> Self {
         let mut grid = Self {
             low: domain.low,
             length: [0.0; D],

@@ -20,9 +20,12 @@ const RELAX_DT_FRACTION: f64 = 0.05;
 /// Diameter growth per step, relative to the final diameter.
 const GROWTH_PER_STEP: f64 = 2e-4;
 /// Growth pauses while the largest overlap exceeds this fraction of the tolerance.
-const GROWTH_GATE: f64 = 0.5;
+const GROWTH_GATE: f64 = 0.8;
 /// Steps allowed per unit of growth before the target is declared out of reach.
 const MAX_STEPS_FACTOR: f64 = 40.0;
+/// Once full size, relaxation continues up to this many steps while the largest overlap
+/// is above a quarter of the tolerance.
+const FINAL_RELAX_STEPS: u64 = 2000;
 
 /// What to pack: a box, a target fraction and the diameter distribution.
 #[derive(Clone, Debug, PartialEq)]
@@ -227,11 +230,12 @@ pub fn pack<const D: usize>(spec: &PackingSpec<D>) -> Result<Packing<D>, Packing
     let mut simulation = Simulation::new(parcels, domain, law, RELAX_DT_FRACTION * t_c, 0.1 * spec.d_min);
     set_scale(&mut simulation, &diameters, scale);
     simulation.rebuild();
-    let mut damping = ViscousDamping { rate: 1.0 / t_c };
+    let mut damping = ViscousDamping { rate: 0.2 / t_c };
 
     let tolerance = spec.max_overlap_rel;
     let growth_steps = (1.0 - scale) / GROWTH_PER_STEP;
     let max_steps = (MAX_STEPS_FACTOR * growth_steps).max(20_000.0) as u64;
+    let mut full_size_at = None;
     loop {
         simulation.advance(1, &mut damping).map_err(PackingError::Unstable)?;
         if scale < 1.0 {
@@ -241,8 +245,12 @@ pub fn pack<const D: usize>(spec: &PackingSpec<D>) -> Result<Packing<D>, Packing
                 simulation.note_gap_change(spec.d_max * (next - scale));
                 scale = next;
             }
-        } else if simulation.max_overlap_rel <= GROWTH_GATE * tolerance {
-            break;
+        } else {
+            let since = *full_size_at.get_or_insert(simulation.steps);
+            let relaxed = simulation.max_overlap_rel <= 0.25 * tolerance;
+            if relaxed || (simulation.steps - since >= FINAL_RELAX_STEPS && simulation.max_overlap_rel <= tolerance) {
+                break;
+            }
         }
         if simulation.steps >= max_steps {
             return Err(PackingError::Unreachable {

@@ -63,7 +63,7 @@ mod tests {
         }
     }
 
-    const GOLDEN: [f64; 3] = [0.0, 0.0, 0.0];
+    const GOLDEN: [f64; 3] = [0.7190213579507988, 0.3489059796485541, 0.4684861046017852];
 
     #[test]
     fn uniform_moments() {

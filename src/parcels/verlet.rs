@@ -88,7 +88,7 @@ impl<const D: usize> Simulation<D> {
         skin: f64,
     ) -> Self {
         let d_max = parcels.diameter.iter().fold(0.0f64, |a, &d| a.max(d));
-        let grid = CellGrid::new(&domain, d_max + skin);
+        let grid = CellGrid::new(&domain, d_max + skin, 4 * parcels.len() + 64);
         let neighbours = NeighbourList::build(&mut parcels, &domain, &grid, skin);
         Self {
             parcels,

@@ -17,8 +17,8 @@ use super::cell_list::{CHUNK, CellGrid};
 /// the smallest power |x − x_i|² − r_i². The areas sum to the box area.
 pub fn laguerre_areas(positions: &[[f64; 2]], diameters: &[f64], domain: &Domain<2>) -> Vec<f64> {
     let r_max = 0.5 * diameters.iter().fold(0.0f64, |a, &d| a.max(d));
-    let cell = (2.0 * r_max).max(1e-300).max(domain.length(0).min(domain.length(1)) / 4096.0);
-    let grid = CellGrid::new(domain, cell);
+    let cell = (2.0 * r_max).max(f64::MIN_POSITIVE);
+    let grid = CellGrid::new(domain, cell, 4 * positions.len() + 64);
     let (start, order) = grid.sort(positions);
     let mut areas = vec![0.0; positions.len()];
     areas.par_chunks_mut(CHUNK).enumerate().for_each(|(chunk, out)| {

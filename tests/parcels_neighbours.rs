@@ -1,0 +1,114 @@
+//! Neighbour search: the cell-list Verlet pairs equal the brute-force pairs on random
+//! configurations (periodic images, walled axes, grids of one or two cells), and a run's
+//! numbers do not depend on the thread count.
+
+use shockbed::parcels::random::{Random, STREAM_TEST};
+use shockbed::parcels::packing::pack;
+use shockbed::parcels::{
+    CellGrid, ContactLaw, Domain, MassModel, NeighbourList, NoExternal, PackingSpec, Parcels, Simulation,
+};
+use std::collections::BTreeSet;
+
+fn random_parcels<const D: usize>(n: usize, extent: [f64; D], seed: u64) -> Parcels<D> {
+    let mut random = Random::new(seed, STREAM_TEST);
+    let mut parcels = Parcels::new();
+    for _ in 0..n {
+        let x: [f64; D] = std::array::from_fn(|k| random.uniform_in(0.0, extent[k]));
+        let v: [f64; D] = std::array::from_fn(|_| random.uniform_in(-1.0, 1.0));
+        let d = random.uniform_in(0.4e-3, 0.75e-3);
+        parcels.push(x, v, d, 1e-7, 1e-4);
+    }
+    parcels
+}
+
+fn brute_force<const D: usize>(parcels: &Parcels<D>, domain: &Domain<D>, skin: f64) -> BTreeSet<(u32, u32)> {
+    let mut pairs = BTreeSet::new();
+    for i in 0..parcels.len() {
+        for j in i + 1..parcels.len() {
+            let mut s = [0.0; D];
+            for k in 0..D {
+                s[k] = parcels.position[i][k] - parcels.position[j][k];
+            }
+            domain.minimum_image(&mut s);
+            let reach = 0.5 * (parcels.diameter[i] + parcels.diameter[j]) + skin;
+            if s.iter().map(|c| c * c).sum::<f64>() < reach * reach {
+                let (a, b) = (parcels.id[i], parcels.id[j]);
+                pairs.insert((a.min(b), a.max(b)));
+            }
+        }
+    }
+    pairs
+}
+
+fn check<const D: usize>(n: usize, extent: [f64; D], periodic: [bool; D], seed: u64) {
+    let domain = Domain::with_walls(extent, periodic);
+    let skin = 0.1e-3;
+    let mut parcels = random_parcels(n, extent, seed);
+    let expected = brute_force(&parcels, &domain, skin);
+    let grid = CellGrid::new(&domain, 0.75e-3 + skin, 4 * n + 64);
+    let list = NeighbourList::build(&mut parcels, &domain, &grid, skin);
+    let found: BTreeSet<(u32, u32)> = list
+        .pairs()
+        .iter()
+        .map(|&(i, j)| {
+            let (a, b) = (parcels.id[i], parcels.id[j]);
+            (a.min(b), a.max(b))
+        })
+        .collect();
+    assert_eq!(list.pairs().len(), found.len(), "a pair listed twice");
+    assert!(!expected.is_empty());
+    assert_eq!(found, expected, "extent {extent:?}, periodic {periodic:?}");
+    // Full list: each pair is stored at both parcels.
+    assert_eq!(list.index.len(), 2 * expected.len());
+}
+
+#[test]
+fn cell_list_pairs_equal_brute_force_pairs() {
+    check::<2>(1500, [20e-3, 15e-3], [true, true], 1);
+    check::<2>(1500, [20e-3, 15e-3], [false, true], 2);
+    check::<2>(400, [30e-3, 1.9e-3], [false, true], 3); // two cells across the span
+    check::<2>(300, [2.2e-3, 2.0e-3], [true, true], 4); // 2 x 2 cells: images of the same cell
+    check::<3>(1500, [6e-3, 5e-3, 4e-3], [true, true, true], 5);
+    check::<3>(800, [8e-3, 3e-3, 2.0e-3], [false, true, true], 6);
+}
+
+/// Forces are summed per parcel in list order over fixed chunks: 1 and 2 threads give
+/// bit-identical trajectories.
+#[test]
+fn same_numbers_on_one_and_two_threads() {
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("pool");
+        pool.install(|| {
+            let spec = PackingSpec::<2> {
+                extent: [60e-3, 20e-3],
+                periodic: [false, true],
+                phi_target: 0.8,
+                d_min: 0.4e-3,
+                d_max: 0.75e-3,
+                rho_p: 2500.0,
+                mass_model: MassModel::Sphere,
+                particle_diameter: 1e-4,
+                stiffness: 2.25e7,
+                max_overlap_rel: 0.01,
+                seed: 11,
+            };
+            let packing = pack(&spec).expect("packs");
+            assert!(packing.parcels.len() > 3 * 1024, "several chunks");
+            let mut parcels = packing.parcels;
+            let mut random = Random::new(5, STREAM_TEST);
+            for v in parcels.velocity.iter_mut() {
+                *v = random.unit_vector::<2>().map(|c| 10.0 * c);
+            }
+            let law = ContactLaw::new(2.25e7, 0.6);
+            let mut sim = Simulation::new(parcels, packing.domain, law, 6.8e-9, 1e-4);
+            sim.advance(200, &mut NoExternal).expect("stable");
+            let index = sim.parcels.index_of_ids();
+            let state: Vec<[f64; 2]> = index.iter().map(|&k| sim.parcels.position[k as usize]).collect();
+            let velocity: Vec<[f64; 2]> = index.iter().map(|&k| sim.parcels.velocity[k as usize]).collect();
+            (state, velocity)
+        })
+    };
+    let one = run(1);
+    let two = run(2);
+    assert!(one == two, "trajectories differ between 1 and 2 threads");
+}
