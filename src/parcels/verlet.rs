@@ -6,7 +6,7 @@ use rayon::prelude::*;
 use super::boundary::Domain;
 use super::cell_list::{CHUNK, CellGrid, NeighbourList};
 use super::contact::{ContactLaw, reduced_mass};
-use super::forces::{contact_accelerations, elastic_energy};
+use super::forces::{contact_accelerations, elastic_energy, pair_damping};
 use super::store::Parcels;
 
 /// Largest overlap, relative to the smaller diameter, that a run accepts before it stops
@@ -73,6 +73,8 @@ pub struct Simulation<const D: usize> {
     pub max_overlap_rel: f64,
     grid: CellGrid<D>,
     neighbours: NeighbourList,
+    /// γ_n of each neighbour-list entry.
+    damping: Vec<f64>,
     /// Upper bound on how much any pair distance has shrunk since the last build [m].
     travelled: f64,
     forces_current: bool,
@@ -90,6 +92,7 @@ impl<const D: usize> Simulation<D> {
         let d_max = parcels.diameter.iter().fold(0.0f64, |a, &d| a.max(d));
         let grid = CellGrid::new(&domain, d_max + skin, 4 * parcels.len() + 64);
         let neighbours = NeighbourList::build(&mut parcels, &domain, &grid, skin);
+        let damping = pair_damping(&parcels, &neighbours, &law);
         Self {
             parcels,
             domain,
@@ -101,6 +104,7 @@ impl<const D: usize> Simulation<D> {
             max_overlap_rel: 0.0,
             grid,
             neighbours,
+            damping,
             travelled: 0.0,
             forces_current: false,
         }
@@ -127,6 +131,7 @@ impl<const D: usize> Simulation<D> {
     pub fn rebuild(&mut self) {
         self.neighbours =
             NeighbourList::build(&mut self.parcels, &self.domain, &self.grid, self.neighbours.skin);
+        self.damping = pair_damping(&self.parcels, &self.neighbours, &self.law);
         self.travelled = 0.0;
         self.rebuilds += 1;
         self.forces_current = false;
@@ -182,7 +187,13 @@ impl<const D: usize> Simulation<D> {
     /// Accelerations at the current positions and velocities.
     fn evaluate(&mut self, external: &mut impl ExternalAcceleration<D>) -> Result<(), Instability> {
         self.max_overlap_rel =
-            contact_accelerations(&mut self.parcels, &self.neighbours, &self.law, &self.domain);
+            contact_accelerations(
+            &mut self.parcels,
+            &self.neighbours,
+            &self.damping,
+            &self.law,
+            &self.domain,
+        );
         // The hook reads the store while writing the accelerations: lend it them apart
         // (the store's own `acceleration` is empty during the call).
         let mut acceleration = std::mem::take(&mut self.parcels.acceleration);
