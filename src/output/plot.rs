@@ -111,3 +111,64 @@ fn draw(path: &Path, chart: &Chart) -> std::result::Result<(), Box<dyn std::erro
     root.present()?;
     Ok(())
 }
+
+/// A picture of discs in the plane, each filled by a value on the viridis colour map
+/// (dark = low, yellow = high), drawn to scale.
+#[derive(Debug, Clone, Default)]
+pub struct DiscPicture {
+    pub title: String,
+    /// (x, y, radius, value), in data units.
+    pub discs: Vec<(f64, f64, f64, f64)>,
+    pub x_range: (f64, f64),
+    pub y_range: (f64, f64),
+    /// Values mapped to the ends of the colour map (clamped outside).
+    pub value_range: (f64, f64),
+}
+
+/// Writes the disc picture as a PNG `width` pixels wide (height from the aspect ratio).
+pub fn write_discs_png(path: &Path, picture: &DiscPicture, width: u32) -> Result<()> {
+    register_embedded_font();
+    draw_discs(path, picture, width).map_err(|e| Error::Output(format!("{}: {e}", path.display())))
+}
+
+fn draw_discs(
+    path: &Path,
+    picture: &DiscPicture,
+    width: u32,
+) -> std::result::Result<(), Box<dyn std::error::Error>> {
+    let (x0, x1) = picture.x_range;
+    let (y0, y1) = picture.y_range;
+    let (caption, margin, label_area) = (60u32, 10u32, 40u32);
+    let plot_width = width.saturating_sub(2 * margin + label_area).max(1);
+    let plot_height = ((plot_width as f64) * (y1 - y0) / (x1 - x0)).ceil().max(1.0) as u32;
+    let height = plot_height + caption + 2 * margin + label_area;
+    let root = BitMapBackend::new(path, (width, height)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let mut ctx = ChartBuilder::on(&root)
+        .caption(&picture.title, ("sans-serif", 20))
+        .margin(margin)
+        .x_label_area_size(label_area)
+        .y_label_area_size(label_area)
+        .build_cartesian_2d(x0..x1, y0..y1)?;
+    ctx.configure_mesh().disable_mesh().label_style(("sans-serif", 13)).draw()?;
+    let pixels_per_unit = plot_width as f64 / (x1 - x0);
+    let (v0, v1) = picture.value_range;
+    ctx.draw_series(picture.discs.iter().filter(|d| d.0.is_finite() && d.1.is_finite()).map(|&(x, y, r, v)| {
+        let colour = viridis(((v - v0) / (v1 - v0)).clamp(0.0, 1.0));
+        Circle::new((x, y), (r * pixels_per_unit).round().max(1.0) as i32, colour.filled())
+    }))?;
+    root.present()?;
+    Ok(())
+}
+
+/// The viridis colour map at f in [0, 1], linear between five of its anchor colours.
+fn viridis(f: f64) -> RGBColor {
+    const ANCHORS: [(u8, u8, u8); 5] =
+        [(68, 1, 84), (59, 82, 139), (33, 145, 140), (94, 201, 98), (253, 231, 37)];
+    let x = if f.is_finite() { f * 4.0 } else { 0.0 };
+    let k = (x.floor() as usize).min(3);
+    let t = x - k as f64;
+    let mix = |a: u8, b: u8| (a as f64 + t * (b as f64 - a as f64)).round() as u8;
+    let (a, b) = (ANCHORS[k], ANCHORS[k + 1]);
+    RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
+}
