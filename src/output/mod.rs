@@ -6,6 +6,7 @@ pub mod csv;
 pub mod plot;
 pub mod progress;
 pub mod pvd;
+pub mod vtu;
 
 use std::path::Path;
 
