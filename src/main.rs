@@ -215,7 +215,9 @@ fn theory_rows(
             return Ok(vec![theory::evaluate_table1(&row)]);
         }
         let c = case::load(&source_of(&name)?, &[])?;
-        let case::Case::Infiltration(c) = c;
+        let case::Case::Infiltration(c) = c else {
+            return Err(CaseError::Argument(format!("theory --case {name}: not an infiltration case")).into());
+        };
         let mut constants = PaperConstants::default();
         constants.p0 = c.gas.p0;
         constants.t0 = c.gas.t0;

@@ -40,6 +40,7 @@ pub fn run_case(case: &Case, ctx: &RunContext) -> Result<RunReport> {
         .map_err(|e| Error::Output(format!("cannot start the thread pool: {e}")))?;
     let report = pool.install(|| match case {
         Case::Infiltration(c) => crate::infiltration::run::run(c, ctx),
+        Case::Dem(c) => crate::parcels::run::run(c, ctx),
     })?;
     output::write_json(&ctx.out_dir.join("summary.json"), &Value::Object(summary(case, &report)))?;
     Ok(report)

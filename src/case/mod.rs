@@ -7,6 +7,7 @@
 
 pub mod builtin;
 pub mod common;
+pub mod dem;
 pub mod infiltration;
 mod locate;
 mod overrides;
@@ -17,6 +18,7 @@ use std::path::{Path, PathBuf};
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 
+pub use dem::DemCase;
 pub use infiltration::InfiltrationCase;
 
 /// The models a case can name, in the order `model = "…"` lists them in messages.
@@ -26,6 +28,7 @@ pub const MODELS: &[&str] = &["infiltration", "gas", "dem", "cmp-pic"];
 #[derive(Debug, Clone, PartialEq)]
 pub enum Case {
     Infiltration(InfiltrationCase),
+    Dem(DemCase),
 }
 
 impl Case {
@@ -33,6 +36,7 @@ impl Case {
     pub fn name(&self) -> &str {
         match self {
             Case::Infiltration(c) => &c.name,
+            Case::Dem(c) => &c.name,
         }
     }
 
@@ -40,6 +44,7 @@ impl Case {
     pub fn model(&self) -> &'static str {
         match self {
             Case::Infiltration(_) => "infiltration",
+            Case::Dem(_) => "dem",
         }
     }
 
@@ -47,6 +52,7 @@ impl Case {
     pub fn to_toml(&self) -> String {
         match self {
             Case::Infiltration(c) => to_toml(c),
+            Case::Dem(c) => to_toml(c),
         }
     }
 }
@@ -184,6 +190,7 @@ pub fn load(source: &Source, overrides: &[String]) -> Result<Case, CaseError> {
     };
     match model.as_str() {
         "infiltration" => Ok(Case::Infiltration(parse_model(source, table, &overridden)?)),
+        "dem" => Ok(Case::Dem(parse_model(source, table, &overridden)?)),
         other => {
             let allowed = match nearest(other, MODELS.iter().copied()) {
                 Some(n) => format!("must be one of {} (did you mean `{n}`?)", MODELS.join(", ")),
