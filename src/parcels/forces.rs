@@ -2,7 +2,7 @@
 
 use rayon::prelude::*;
 
-use super::boundary::Domain;
+use super::boundary::{Domain, Wall};
 use super::cell_list::{CHUNK, NeighbourList};
 use super::contact::{ContactLaw, reduced_mass};
 use super::store::Parcels;
@@ -25,29 +25,25 @@ pub fn pair_damping<const D: usize>(
 }
 
 /// The periodic lengths as plain values, so the hot loop keeps them in registers.
+/// Non-periodic axes have length and inverse 0, which makes the image shift vanish.
 #[derive(Clone, Copy)]
 struct Images<const D: usize> {
-    periodic: [bool; D],
     length: [f64; D],
-    half: [f64; D],
+    inverse: [f64; D],
 }
 
 impl<const D: usize> Images<D> {
     fn of(domain: &Domain<D>) -> Self {
-        let length: [f64; D] = std::array::from_fn(|k| domain.length(k));
-        Self { periodic: domain.periodic, length, half: length.map(|l| 0.5 * l) }
+        let length: [f64; D] =
+            std::array::from_fn(|k| if domain.periodic[k] { domain.length(k) } else { 0.0 });
+        Self { length, inverse: length.map(|l| if l > 0.0 { 1.0 / l } else { 0.0 }) }
     }
 
+    /// Shortest image, branch-free: s − L·round(s/L) (one rounding instruction with SSE4.1).
     #[inline(always)]
     fn apply(&self, s: &mut [f64; D]) {
         for k in 0..D {
-            if self.periodic[k] {
-                if s[k] > self.half[k] {
-                    s[k] -= self.length[k];
-                } else if s[k] < -self.half[k] {
-                    s[k] += self.length[k];
-                }
-            }
+            s[k] -= self.length[k] * (s[k] * self.inverse[k]).round_ties_even();
         }
     }
 }
@@ -58,8 +54,9 @@ impl<const D: usize> Images<D> {
 /// [`pair_damping`] of the same list.
 ///
 /// Each parcel sums its own neighbours in list order, so the result does not depend on
-/// the number of threads. On x86-64 with AVX2 and FMA the same source is compiled a
-/// second time for those instructions and picked at run time.
+/// the number of threads. On x86-64 with AVX2 and FMA, each chunk runs the same source
+/// compiled for those instructions (picked at run time; a closure does not inherit a
+/// function's target features, so the dispatch sits inside the parallel loop).
 pub fn contact_accelerations<const D: usize>(
     parcels: &mut Parcels<D>,
     neighbours: &NeighbourList,
@@ -67,108 +64,114 @@ pub fn contact_accelerations<const D: usize>(
     law: &ContactLaw,
     domain: &Domain<D>,
 ) -> f64 {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
-        {
-            // SAFETY: the CPU supports the features the function is compiled for.
-            return unsafe { accelerations_avx2(parcels, neighbours, damping, law, domain) };
-        }
-    }
-    accelerations_portable(parcels, neighbours, damping, law, domain)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-unsafe fn accelerations_avx2<const D: usize>(
-    parcels: &mut Parcels<D>,
-    neighbours: &NeighbourList,
-    damping: &[f64],
-    law: &ContactLaw,
-    domain: &Domain<D>,
-) -> f64 {
-    accelerations_portable(parcels, neighbours, damping, law, domain)
-}
-
-#[inline(always)]
-fn accelerations_portable<const D: usize>(
-    parcels: &mut Parcels<D>,
-    neighbours: &NeighbourList,
-    damping: &[f64],
-    law: &ContactLaw,
-    domain: &Domain<D>,
-) -> f64 {
     let Parcels { position, velocity, acceleration, diameter, mass, .. } = parcels;
-    let (position, velocity, diameter, mass) = (&*position, &*velocity, &*diameter, &*mass);
-    let images = Images::of(domain);
-    let stiffness = law.stiffness;
-    let walls = &domain.walls;
+    let kernel = Kernel {
+        position,
+        velocity,
+        diameter,
+        mass,
+        neighbours,
+        damping,
+        law,
+        walls: &domain.walls,
+        images: Images::of(domain),
+    };
+    #[cfg(target_arch = "x86_64")]
+    let fast = std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma");
     acceleration
         .par_chunks_mut(CHUNK)
         .enumerate()
         .map(|(chunk, out)| {
-            let mut max_overlap_rel = 0.0f64;
-            for (offset, a) in out.iter_mut().enumerate() {
-                let i = chunk * CHUNK + offset;
-                let (xi, vi, di, mi) = (position[i], velocity[i], diameter[i], mass[i]);
-                let mut force = [0.0; D];
-                let first = neighbours.start[i] as usize;
-                let last = neighbours.start[i + 1] as usize;
-                for (&j, &gamma) in neighbours.index[first..last].iter().zip(&damping[first..last]) {
-                    let j = j as usize;
-                    let mut separation = [0.0; D];
-                    for k in 0..D {
-                        separation[k] = xi[k] - position[j][k];
-                    }
-                    images.apply(&mut separation);
-                    let r2: f64 = separation.iter().map(|s| s * s).sum();
-                    let dj = diameter[j];
-                    let contact = 0.5 * (di + dj);
-                    // Branch-free: about half the listed neighbours touch, so a branch on
-                    // contact would be mispredicted often; the force is selected instead.
-                    // Coincident centres (distance 0) get no force rather than a NaN.
-                    if r2 >= contact * contact {
-                        continue;
-                    }
-                    let distance = r2.sqrt();
-                    let overlap = contact - distance;
-                    let inverse = 1.0 / distance.max(f64::MIN_POSITIVE);
-                    let mut normal_velocity = 0.0;
-                    for k in 0..D {
-                        normal_velocity += (vi[k] - velocity[j][k]) * separation[k];
-                    }
-                    normal_velocity *= inverse;
-                    // Eq. 9-10 with the pair's γ_n, zero when apart.
-                    let magnitude = if overlap > 0.0 {
-                        (stiffness * overlap - gamma * normal_velocity) * inverse
-                    } else {
-                        0.0
-                    };
-                    for k in 0..D {
-                        force[k] += magnitude * separation[k];
-                    }
-                    let smaller = di.min(dj);
-                    if overlap > max_overlap_rel * smaller {
-                        max_overlap_rel = overlap / smaller;
-                    }
-                }
-                for wall in walls {
-                    let overlap = 0.5 * di - wall.distance(xi[wall.axis]);
-                    if overlap > 0.0 {
-                        let normal_velocity = wall.normal_sign * (vi[wall.axis] - wall.velocity);
-                        let magnitude = law.normal_force(overlap, normal_velocity, mi);
-                        force[wall.axis] += wall.normal_sign * magnitude;
-                        max_overlap_rel = max_overlap_rel.max(overlap / di);
-                    }
-                }
-                let inverse_mass = 1.0 / mi;
-                for k in 0..D {
-                    a[k] = force[k] * inverse_mass;
-                }
+            #[cfg(target_arch = "x86_64")]
+            if fast {
+                // SAFETY: the CPU supports the features the function is compiled for.
+                return unsafe { kernel.chunk_avx2(chunk * CHUNK, out) };
             }
-            max_overlap_rel
+            kernel.chunk(chunk * CHUNK, out)
         })
         .reduce(|| 0.0, f64::max)
+}
+
+/// Read-only inputs of the force loop.
+struct Kernel<'a, const D: usize> {
+    position: &'a [[f64; D]],
+    velocity: &'a [[f64; D]],
+    diameter: &'a [f64],
+    mass: &'a [f64],
+    neighbours: &'a NeighbourList,
+    damping: &'a [f64],
+    law: &'a ContactLaw,
+    walls: &'a [Wall],
+    images: Images<D>,
+}
+
+impl<const D: usize> Kernel<'_, D> {
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn chunk_avx2(&self, first: usize, out: &mut [[f64; D]]) -> f64 {
+        self.chunk(first, out)
+    }
+
+    /// Accelerations of parcels first.. into `out`; the largest relative overlap.
+    #[inline(always)]
+    fn chunk(&self, first: usize, out: &mut [[f64; D]]) -> f64 {
+        let Kernel { position, velocity, diameter, mass, neighbours, damping, law, walls, images } = self;
+        let stiffness = law.stiffness;
+        let mut max_overlap_rel = 0.0f64;
+        for (offset, a) in out.iter_mut().enumerate() {
+            let i = first + offset;
+            let (xi, vi, di, mi) = (position[i], velocity[i], diameter[i], mass[i]);
+            let inverse_mass = 1.0 / mi;
+            let mut force = [0.0; D];
+            let begin = neighbours.start[i] as usize;
+            let end = neighbours.start[i + 1] as usize;
+            for (&j, &gamma) in neighbours.index[begin..end].iter().zip(&damping[begin..end]) {
+                let j = j as usize;
+                let mut separation = [0.0; D];
+                for k in 0..D {
+                    separation[k] = xi[k] - position[j][k];
+                }
+                images.apply(&mut separation);
+                let r2: f64 = separation.iter().map(|s| s * s).sum();
+                let dj = diameter[j];
+                let contact = 0.5 * (di + dj);
+                if r2 >= contact * contact {
+                    continue;
+                }
+                let distance = r2.sqrt();
+                let overlap = contact - distance;
+                // Coincident centres (distance 0) get no force rather than a NaN.
+                let inverse = 1.0 / distance.max(f64::MIN_POSITIVE);
+                let mut normal_velocity = 0.0;
+                for k in 0..D {
+                    normal_velocity += (vi[k] - velocity[j][k]) * separation[k];
+                }
+                normal_velocity *= inverse;
+                // Eq. 9-10 with the pair's γ_n, divided by |x_i − x_j| to scale the separation.
+                let magnitude = (stiffness * overlap - gamma * normal_velocity) * inverse;
+                for k in 0..D {
+                    force[k] += magnitude * separation[k];
+                }
+                let smaller = di.min(dj);
+                if overlap > max_overlap_rel * smaller {
+                    max_overlap_rel = overlap / smaller;
+                }
+            }
+            for wall in walls.iter() {
+                let overlap = 0.5 * di - wall.distance(xi[wall.axis]);
+                if overlap > 0.0 {
+                    let normal_velocity = wall.normal_sign * (vi[wall.axis] - wall.velocity);
+                    let magnitude = law.normal_force(overlap, normal_velocity, mi);
+                    force[wall.axis] += wall.normal_sign * magnitude;
+                    max_overlap_rel = max_overlap_rel.max(overlap / di);
+                }
+            }
+            for k in 0..D {
+                a[k] = force[k] * inverse_mass;
+            }
+        }
+        max_overlap_rel
+    }
 }
 
 /// Elastic energy Σ k_n δ²/2 over overlapping pairs and wall contacts [J].

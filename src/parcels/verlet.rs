@@ -258,15 +258,16 @@ pub fn smallest_contact_time(masses: &[f64], law: &ContactLaw) -> f64 {
     }
 }
 
-/// v += kick · a, then x += h · v; returns max |v|² after the kick (NaN-propagating).
+/// v += kick · a, then x += h · v; returns max |v|² after the kick, or NaN when any
+/// velocity is not finite.
 fn kick_drift<const D: usize>(parcels: &mut Parcels<D>, kick: f64, h: f64) -> f64 {
     let Parcels { position, velocity, acceleration, .. } = parcels;
-    position
+    let (speed2, sum) = position
         .par_chunks_mut(CHUNK)
         .zip(velocity.par_chunks_mut(CHUNK))
         .zip(acceleration.par_chunks(CHUNK))
         .map(|((x, v), a)| {
-            let mut speed2 = 0.0f64;
+            let (mut speed2, mut sum) = (0.0f64, 0.0f64);
             for ((x, v), a) in x.iter_mut().zip(v.iter_mut()).zip(a) {
                 let mut s2 = 0.0;
                 for k in 0..D {
@@ -274,12 +275,14 @@ fn kick_drift<const D: usize>(parcels: &mut Parcels<D>, kick: f64, h: f64) -> f6
                     x[k] += h * v[k];
                     s2 += v[k] * v[k];
                 }
-                // `max` would drop a NaN: keep it so the caller sees the blow-up.
-                speed2 = if s2 > speed2 || s2.is_nan() { s2 } else { speed2 };
+                speed2 = speed2.max(s2);
+                // `max` drops NaN; the sum keeps it, so a blow-up is seen.
+                sum += s2;
             }
-            speed2
+            (speed2, sum)
         })
-        .reduce(|| 0.0, |a, b| if b > a || b.is_nan() { b } else { a })
+        .reduce(|| (0.0, 0.0), |a, b| (a.0.max(b.0), a.1 + b.1));
+    if sum.is_finite() { speed2 } else { f64::NAN }
 }
 
 /// v += kick · a.
