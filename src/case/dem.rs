@@ -6,8 +6,9 @@ use super::{Invalid, Validate, require_open, require_positive};
 use crate::theory;
 
 /// Highest 2D area fraction a packing is attempted at: frictionless polydisperse discs jam
-/// near 0.84 (SPEC §1); our radius expansion reaches about 0.84 with overlaps ≤ 1 %.
-pub const PHI_MAX_2D: f64 = 0.845;
+/// near 0.84 (SPEC §1); the radius expansion reaches 0.8375 with overlaps below 1 % (so
+/// Table 1's φ0 = 0.625 and 0.65, 2D 0.8421 and 0.8561, cannot be packed in 2D).
+pub const PHI_MAX_2D: f64 = 0.84;
 /// Highest 3D volume fraction a packing is attempted at (random close packing ≈ 0.64).
 pub const PHI_MAX_3D: f64 = 0.64;
 /// A box must be at least this many largest diameters long on every axis (periodic images
