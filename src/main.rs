@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use clap::{Parser, Subcommand, ValueEnum};
+use clap::{Args, Parser, Subcommand, ValueEnum};
 
 use shockbed::case::{self, CaseError, Source, builtin};
 use shockbed::run::{RunContext, run_case};
@@ -31,15 +31,8 @@ enum Command {
         /// Output folder (default out/<case name>/).
         #[arg(long)]
         out: Option<PathBuf>,
-        /// Override a key: --set column.phi0=0.55 (repeatable).
-        #[arg(long = "set", value_name = "KEY=VALUE")]
-        set: Vec<String>,
-        /// Worker threads (default: one per core).
-        #[arg(long)]
-        threads: Option<usize>,
-        /// No progress bar or status lines.
-        #[arg(long)]
-        quiet: bool,
+        #[command(flatten)]
+        options: RunOptions,
     },
     /// List the built-in cases.
     Cases,
@@ -80,19 +73,43 @@ enum Command {
     },
     /// Run a model over a set of cases in parallel.
     Sweep {
+        /// The model to run (infiltration).
         #[arg(long)]
         model: String,
+        /// The set of cases (table1: every row of the paper's Table 1).
         #[arg(long, default_value = "table1")]
         over: String,
+        /// Output folder: one sub-folder per case, sweep.csv and plots/.
         #[arg(long, default_value = "out/sweep")]
         out: PathBuf,
-        #[arg(long = "set", value_name = "KEY=VALUE")]
-        set: Vec<String>,
-        #[arg(long)]
-        threads: Option<usize>,
-        #[arg(long)]
-        quiet: bool,
+        #[command(flatten)]
+        options: RunOptions,
     },
+}
+
+/// Options shared by the commands that run cases.
+#[derive(Args)]
+struct RunOptions {
+    /// Override a key: --set column.phi0=0.55 (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+    /// Worker threads (default: one per core).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// No progress bar or status lines.
+    #[arg(long)]
+    quiet: bool,
+}
+
+impl RunOptions {
+    fn threads(&self) -> Result<Option<usize>, CaseError> {
+        match self.threads {
+            Some(0) => Err(CaseError::Argument(
+                "--threads 0: must be at least 1".into(),
+            )),
+            t => Ok(t),
+        }
+    }
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -125,20 +142,26 @@ fn source_of(name_or_path: &str) -> Result<Source, CaseError> {
 
 fn execute(command: Command) -> Result<(), Error> {
     match command {
-        Command::Run { file, case, out, set, threads, quiet } => {
+        Command::Run {
+            file,
+            case,
+            out,
+            options,
+        } => {
             let source = match (file, case) {
                 (Some(f), _) => Source::from_file(&f)?,
                 (None, Some(name)) => builtin::find(&name)?.source(),
                 (None, None) => builtin::find(builtin::DEFAULT_CASE)?.source(),
             };
-            let case = case::load(&source, &set)?;
-            if threads == Some(0) {
-                return Err(CaseError::Argument("--threads 0: must be at least 1".into()).into());
-            }
+            let case = case::load(&source, &options.set)?;
             let out_dir = out.unwrap_or_else(|| PathBuf::from("out").join(case.name()));
-            let ctx = RunContext { out_dir: out_dir.clone(), quiet, threads };
+            let ctx = RunContext {
+                out_dir: out_dir.clone(),
+                quiet: options.quiet,
+                threads: options.threads()?,
+            };
             let report = run_case(&case, &ctx)?;
-            if !quiet {
+            if !options.quiet {
                 eprintln!(
                     "{}: {} steps in {:.3} s; outputs in {}",
                     case.name(),
@@ -160,7 +183,10 @@ fn execute(command: Command) -> Result<(), Error> {
         Command::ShowCase { name } => {
             let b = builtin::find(&name)?;
             let case = case::load(&b.source(), &[])?;
-            println!("# {}\n# Every key with its value; edit and run with `shockbed run FILE`.\n", b.description());
+            println!(
+                "# {}\n# Every key with its value; edit and run with `shockbed run FILE`.\n",
+                b.description()
+            );
             print!("{}", case.to_toml());
             Ok(())
         }
@@ -170,28 +196,58 @@ fn execute(command: Command) -> Result<(), Error> {
             print!("{}", case.to_toml());
             Ok(())
         }
-        Command::Theory { case, all, ms, phi0, phi_comp, pr_bar, porosity_2d, porosity_3d, format } => {
+        Command::Theory {
+            case,
+            all,
+            ms,
+            phi0,
+            phi_comp,
+            pr_bar,
+            porosity_2d,
+            porosity_3d,
+            format,
+        } => {
             if let Some(e) = porosity_2d {
-                println!("{}", theory::porosity_3d_from_2d(e, theory::DEFAULT_KNEE_2D));
+                println!(
+                    "{}",
+                    theory::porosity_3d_from_2d(e, theory::DEFAULT_KNEE_2D)
+                );
                 return Ok(());
             }
             if let Some(e) = porosity_3d {
-                println!("{}", theory::porosity_2d_from_3d(e, theory::DEFAULT_KNEE_2D));
+                println!(
+                    "{}",
+                    theory::porosity_2d_from_3d(e, theory::DEFAULT_KNEE_2D)
+                );
                 return Ok(());
             }
             let rows = theory_rows(case, all, ms, phi0, phi_comp, pr_bar)?;
             print_theory(&rows, format);
             Ok(())
         }
-        Command::Sweep { model, over, out, set, threads, quiet } => {
+        Command::Sweep {
+            model,
+            over,
+            out,
+            options,
+        } => {
             sweep::check_model(&model, &over)?;
-            let rows = sweep::infiltration_table1(&out, &set, threads)?;
-            if !quiet {
+            let start = std::time::Instant::now();
+            let rows = sweep::infiltration_table1(&out, &options.set, options.threads()?)?;
+            if !options.quiet {
                 for r in &rows {
                     let got = r.theta_plateau.map_or("-".into(), |t| format!("{t:.4}"));
-                    eprintln!("{:14} theta_plateau {got:>7}  Eq 24 iso {:.4}", r.case, r.theta_plateau_iso);
+                    eprintln!(
+                        "{:14} theta_plateau {got:>7}  Eq 24 iso {:.4}",
+                        r.case, r.theta_plateau_iso
+                    );
                 }
-                eprintln!("wrote {}", out.join("sweep.csv").display());
+                eprintln!(
+                    "{} cases in {:.2} s; wrote {}",
+                    rows.len(),
+                    start.elapsed().as_secs_f64(),
+                    out.join("sweep.csv").display()
+                );
             }
             Ok(())
         }
@@ -207,46 +263,42 @@ fn theory_rows(
     pr_bar: Option<f64>,
 ) -> Result<Vec<TheoryRow>, Error> {
     if all {
-        return Ok(theory::table1().iter().map(theory::evaluate_table1).collect());
+        return Ok(theory::table1()
+            .iter()
+            .map(theory::evaluate_table1)
+            .collect());
     }
     if let Some(name) = case {
         let short = name.trim_start_matches("infiltration/");
         if let Some(row) = theory::table1_case(short) {
             return Ok(vec![theory::evaluate_table1(&row)]);
         }
-        let c = case::load(&source_of(&name)?, &[])?;
-        let case::Case::Infiltration(c) = c else {
-            return Err(CaseError::Argument(format!("theory --case {name}: not an infiltration case")).into());
+        let case::Case::Infiltration(c) = case::load(&source_of(&name)?, &[])? else {
+            return Err(CaseError::Argument(format!(
+                "theory --case {name}: not an infiltration case"
+            ))
+            .into());
         };
-        let mut constants = PaperConstants::default();
-        constants.p0 = c.gas.p0;
-        constants.t0 = c.gas.t0;
-        constants.gamma = c.gas.gamma;
-        constants.mu = c.gas.mu;
-        constants.d_p = c.column.d_p;
-        constants.rho_p = c.column.rho_p;
-        constants.length = c.column.length;
-        let inputs = TheoryInputs {
-            mach: c.shock.mach,
-            p_r: c.face_pressure(),
-            phi0: c.column.phi0,
-            phi_comp: c.column.phi_comp,
-            constants,
-        };
-        return Ok(vec![theory::evaluate(&c.name, &inputs)]);
+        return Ok(vec![theory::evaluate(&c.name, &c.theory_inputs())]);
     }
-    let missing = |flag: &str| CaseError::Argument(format!("theory: {flag} is required (or use --case NAME or --all)"));
+    let missing = |flag: &str| {
+        CaseError::Argument(format!(
+            "theory: {flag} is required (or use --case NAME or --all)"
+        ))
+    };
     let mach = ms.ok_or_else(|| missing("--ms"))?;
     let phi0 = phi0.ok_or_else(|| missing("--phi0"))?;
     let phi_comp = phi_comp.ok_or_else(|| missing("--phi-comp"))?;
-    let bad = |flag: &str, v: f64, allowed: &str| CaseError::Argument(format!("theory: {flag} {v}: {allowed}"));
-    if !(mach > 1.0) {
+    let bad = |flag: &str, v: f64, allowed: &str| {
+        CaseError::Argument(format!("theory: {flag} {v}: {allowed}"))
+    };
+    if mach.is_nan() || mach <= 1.0 {
         return Err(bad("--ms", mach, "must be above 1").into());
     }
-    if !(phi0 > 0.0 && phi0 < 1.0) {
+    if phi0.is_nan() || phi0 <= 0.0 || phi0 >= 1.0 {
         return Err(bad("--phi0", phi0, "must lie in (0, 1)").into());
     }
-    if !(phi_comp > phi0 && phi_comp < 1.0) {
+    if phi_comp.is_nan() || phi_comp <= phi0 || phi_comp >= 1.0 {
         return Err(bad("--phi-comp", phi_comp, "must lie in (phi0, 1)").into());
     }
     let constants = PaperConstants::default();
@@ -255,7 +307,13 @@ fn theory_rows(
         Some(b) => return Err(bad("--pr-bar", b, "must be above P0 = 1 bar").into()),
         None => theory::reflected_pressure(mach, constants.gamma, constants.p0),
     };
-    let inputs = TheoryInputs { mach, p_r, phi0, phi_comp, constants };
+    let inputs = TheoryInputs {
+        mach,
+        p_r,
+        phi0,
+        phi_comp,
+        constants,
+    };
     Ok(vec![theory::evaluate("custom", &inputs)])
 }
 
@@ -265,10 +323,24 @@ fn print_theory(rows: &[TheoryRow], format: Format) {
             println!("{}", theory::THEORY_CSV_HEADER);
             for r in rows {
                 let v = [
-                    r.mach, r.p_r_bar, r.phi0, r.phi_comp, r.p5_bar, r.t_r, r.k0, r.u_comp, r.v_cf, r.v_sc, r.t_sc,
-                    r.theta_plateau_iso, r.theta_plateau_noniso,
+                    r.mach,
+                    r.p_r_bar,
+                    r.phi0,
+                    r.phi_comp,
+                    r.p5_bar,
+                    r.t_r,
+                    r.k0,
+                    r.u_comp,
+                    r.v_cf,
+                    r.v_sc,
+                    r.t_sc,
+                    r.theta_plateau_iso,
+                    r.theta_plateau_noniso,
                 ];
-                let cells: Vec<String> = v.iter().map(|x| shockbed::output::csv::format_number(*x)).collect();
+                let cells: Vec<String> = v
+                    .iter()
+                    .map(|x| shockbed::output::csv::format_number(*x))
+                    .collect();
                 println!("{},{}", r.case, cells.join(","));
             }
         }
@@ -282,20 +354,35 @@ fn print_theory(rows: &[TheoryRow], format: Format) {
                     v
                 })
                 .collect();
-            println!("{}", serde_json::to_string_pretty(&list).expect("theory rows serialise"));
+            println!(
+                "{}",
+                serde_json::to_string_pretty(&list).expect("theory rows serialise")
+            );
         }
         Format::Text => {
             for r in rows {
-                println!("{}  (Ms = {}, P_r = {} bar, phi0 = {}, phi_comp = {})", r.case, r.mach, r.p_r_bar, r.phi0, r.phi_comp);
+                println!(
+                    "{}  (Ms = {}, P_r = {} bar, phi0 = {}, phi_comp = {})",
+                    r.case, r.mach, r.p_r_bar, r.phi0, r.phi_comp
+                );
                 println!("  P5 (Eq 16)                   {:.4} bar", r.p5_bar);
                 println!("  T_r (Eq 26)                  {:.2} K", r.t_r);
                 println!("  k0 (Eq 13)                   {:.4e} m^2", r.k0);
                 println!("  u_comp (Eq 14)               {:.4} m/s", r.u_comp);
                 println!("  V_CF (Eq 15)                 {:.4} m/s", r.v_cf);
-                println!("  V_sc, t_sc (Eq 20)           {:.4} m/s, {:.4e} s", r.v_sc, r.t_sc);
+                println!(
+                    "  V_sc, t_sc (Eq 20)           {:.4} m/s, {:.4e} s",
+                    r.v_sc, r.t_sc
+                );
                 println!("  theta_plateau iso (Eq 24)    {:.4}", r.theta_plateau_iso);
-                println!("  theta_plateau non-iso (24-25) {:.4}", r.theta_plateau_noniso);
-                println!("  2D area fractions (Eq 21)    phi0 {:.4}, phi_comp {:.4}", r.phi0_2d, r.phi_comp_2d);
+                println!(
+                    "  theta_plateau non-iso (24-25) {:.4}",
+                    r.theta_plateau_noniso
+                );
+                println!(
+                    "  2D area fractions (Eq 21)    phi0 {:.4}, phi_comp {:.4}",
+                    r.phi0_2d, r.phi_comp_2d
+                );
             }
         }
     }

@@ -23,13 +23,23 @@ fn collide<const D: usize>(restitution: f64, d2: f64, dt_fraction: f64, wall: bo
     let contact_time = law.contact_time(m_eff);
     let dt = dt_fraction * contact_time;
     let mut parcels = Parcels::<D>::new();
-    let mut domain = Domain::<D> { low: [-0.01; D], high: [0.01; D], periodic: [false; D], walls: vec![] };
+    let mut domain = Domain::<D> {
+        low: [-0.01; D],
+        high: [0.01; D],
+        periodic: [false; D],
+        walls: vec![],
+    };
     // Start 0.37 of a step's approach apart, so contact begins inside a step.
     let approach = 2.0;
     let gap = 0.37 * approach * dt;
     let mut x = [0.0; D];
     if wall {
-        domain.walls.push(Wall { axis: 0, normal_sign: 1.0, position: 0.0, velocity: 0.0 });
+        domain.walls.push(Wall {
+            axis: 0,
+            normal_sign: 1.0,
+            position: 0.0,
+            velocity: 0.0,
+        });
         x[0] = 0.5 * d1 + gap;
         let mut v = [0.0; D];
         v[0] = -approach;
@@ -85,7 +95,11 @@ fn collide<const D: usize>(restitution: f64, d2: f64, dt_fraction: f64, wall: bo
 fn relative_velocity<const D: usize>(parcels: &Parcels<D>, wall: bool) -> f64 {
     let index = parcels.index_of_ids();
     let v1 = parcels.velocity[index[0] as usize][0];
-    if wall { v1 } else { v1 - parcels.velocity[index[1] as usize][0] }
+    if wall {
+        v1
+    } else {
+        v1 - parcels.velocity[index[1] as usize][0]
+    }
 }
 
 #[test]
@@ -121,7 +135,10 @@ fn restitution_error_converges_at_first_order() {
             .map(|&f| (collide::<2>(e, 7.5e-4, f, false).restitution - e).abs())
             .collect();
         let order = (errors[0] / errors[2]).ln() / 4f64.ln();
-        assert!((0.8..1.3).contains(&order), "e = {e}: order {order}, errors {errors:?}");
+        assert!(
+            (0.8..1.3).contains(&order),
+            "e = {e}: order {order}, errors {errors:?}"
+        );
     }
 }
 
@@ -131,7 +148,12 @@ fn contact_lasts_t_c() {
         for e in [0.2, 0.6, 0.9] {
             let c = collide::<2>(e, 7.5e-4, 0.01, wall);
             let rel = (c.duration - c.contact_time).abs() / c.contact_time;
-            assert!(rel < 0.02, "e = {e}, wall = {wall}: {} vs t_c {}", c.duration, c.contact_time);
+            assert!(
+                rel < 0.02,
+                "e = {e}, wall = {wall}: {} vs t_c {}",
+                c.duration,
+                c.contact_time
+            );
         }
     }
 }

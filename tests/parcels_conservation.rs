@@ -4,7 +4,8 @@
 use shockbed::parcels::packing::pack;
 use shockbed::parcels::random::{Random, STREAM_TEST};
 use shockbed::parcels::{
-    ConstantAcceleration, ContactLaw, Domain, MassModel, NoExternal, PackingSpec, Parcels, Simulation,
+    ConstantAcceleration, ContactLaw, Domain, MassModel, NoExternal, PackingSpec, Parcels,
+    Simulation,
 };
 
 /// A dense (φ = 0.8) periodic box of about 300 discs with random 1 m/s velocities.
@@ -46,7 +47,10 @@ fn energy_is_conserved_without_damping() {
         worst = worst.max((sim.energy() - e0).abs() / e0);
     }
     let drift = (sim.energy() - e0).abs() / e0;
-    assert!(drift <= 1e-6, "relative energy drift {drift:e} over 1e5 steps");
+    assert!(
+        drift <= 1e-6,
+        "relative energy drift {drift:e} over 1e5 steps"
+    );
     assert!(worst <= 2e-6, "largest excursion {worst:e}");
     assert!(sim.rebuilds > 2, "parcels moved between cells");
 }
@@ -60,7 +64,10 @@ fn momentum_is_conserved_to_round_off() {
     sim.advance(20_000, &mut NoExternal).expect("stable");
     let p1 = sim.parcels.momentum();
     for k in 0..2 {
-        assert!((p1[k] - p0[k]).abs() < 1e-13 * scale, "momentum {p0:?} -> {p1:?}");
+        assert!(
+            (p1[k] - p0[k]).abs() < 1e-13 * scale,
+            "momentum {p0:?} -> {p1:?}"
+        );
     }
     // The damping did dissipate: the check above is not trivially met by a frozen box.
     assert!(sim.parcels.kinetic_energy() < 0.8 * k0);
@@ -71,13 +78,22 @@ fn momentum_is_conserved_to_round_off() {
 fn external_acceleration_hook_drives_free_flight() {
     let mut parcels = Parcels::<3>::new();
     parcels.push([0.0, 0.0, 0.0], [1.0, 0.0, 2.0], 1e-3, 1e-6, 1e-4);
-    let domain = Domain { low: [-1.0; 3], high: [1.0; 3], periodic: [false; 3], walls: vec![] };
+    let domain = Domain {
+        low: [-1.0; 3],
+        high: [1.0; 3],
+        periodic: [false; 3],
+        walls: vec![],
+    };
     let mut sim = Simulation::new(parcels, domain, ContactLaw::new(1e4, 0.5), 1e-4, 1e-4);
     let g = [0.0, 0.0, -9.81];
-    sim.advance(1000, &mut ConstantAcceleration(g)).expect("stable");
+    sim.advance(1000, &mut ConstantAcceleration(g))
+        .expect("stable");
     let t = sim.time;
     let x = sim.parcels.position[0];
     assert!((x[0] - t).abs() < 1e-12);
-    assert!((x[2] - (2.0 * t - 0.5 * 9.81 * t * t)).abs() < 1e-12, "{x:?}");
+    assert!(
+        (x[2] - (2.0 * t - 0.5 * 9.81 * t * t)).abs() < 1e-12,
+        "{x:?}"
+    );
     assert!((sim.parcels.velocity[0][2] - (2.0 - 9.81 * t)).abs() < 1e-12);
 }

@@ -24,11 +24,23 @@ fn configuration() -> Simulation<2> {
             ];
             let v = random.unit_vector::<2>().map(|c| 2.0 * c);
             let d = random.uniform_in(0.4e-3, 0.75e-3);
-            parcels.push(x, v, d, 2500.0 * std::f64::consts::PI * d.powi(3) / 6.0, 1e-4);
+            parcels.push(
+                x,
+                v,
+                d,
+                2500.0 * std::f64::consts::PI * d.powi(3) / 6.0,
+                1e-4,
+            );
         }
     }
     let domain = Domain::with_walls([side, 0.5 * side], [true, true]);
-    Simulation::new(parcels, domain, ContactLaw::new(2.25e7, 0.6), 6.8e-9, 0.05e-3)
+    Simulation::new(
+        parcels,
+        domain,
+        ContactLaw::new(2.25e7, 0.6),
+        6.8e-9,
+        0.05e-3,
+    )
 }
 
 #[test]
@@ -39,12 +51,20 @@ fn seeded_32_parcel_forces_after_200_steps() {
     let index = p.index_of_ids();
     let force = |id: usize| {
         let k = index[id] as usize;
-        [p.mass[k] * p.acceleration[k][0], p.mass[k] * p.acceleration[k][1]]
+        [
+            p.mass[k] * p.acceleration[k][0],
+            p.mass[k] * p.acceleration[k][1],
+        ]
     };
-    let total: f64 = (0..32).map(|id| force(id).iter().map(|f| f.abs()).sum::<f64>()).sum();
+    let total: f64 = (0..32)
+        .map(|id| force(id).iter().map(|f| f.abs()).sum::<f64>())
+        .sum();
     let sample: Vec<[f64; 2]> = [0, 7, 13, 31].iter().map(|&id| force(id)).collect();
     let golden_total = GOLDEN_TOTAL;
-    assert!((total - golden_total).abs() <= 1e-9 * golden_total, "Σ|F| = {total:e}");
+    assert!(
+        (total - golden_total).abs() <= 1e-9 * golden_total,
+        "Σ|F| = {total:e}"
+    );
     for (f, g) in sample.iter().zip(GOLDEN_SAMPLE) {
         for k in 0..2 {
             assert!((f[k] - g[k]).abs() <= 1e-9 * golden_total, "{sample:?}");

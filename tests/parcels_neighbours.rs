@@ -2,10 +2,11 @@
 //! configurations (periodic images, walled axes, grids of one or two cells), and a run's
 //! numbers do not depend on the thread count.
 
-use shockbed::parcels::random::{Random, STREAM_TEST};
 use shockbed::parcels::packing::pack;
+use shockbed::parcels::random::{Random, STREAM_TEST};
 use shockbed::parcels::{
-    CellGrid, ContactLaw, Domain, MassModel, NeighbourList, NoExternal, PackingSpec, Parcels, Simulation,
+    CellGrid, ContactLaw, Domain, MassModel, NeighbourList, NoExternal, PackingSpec, Parcels,
+    Simulation,
 };
 use std::collections::BTreeSet;
 
@@ -21,7 +22,11 @@ fn random_parcels<const D: usize>(n: usize, extent: [f64; D], seed: u64) -> Parc
     parcels
 }
 
-fn brute_force<const D: usize>(parcels: &Parcels<D>, domain: &Domain<D>, skin: f64) -> BTreeSet<(u32, u32)> {
+fn brute_force<const D: usize>(
+    parcels: &Parcels<D>,
+    domain: &Domain<D>,
+    skin: f64,
+) -> BTreeSet<(u32, u32)> {
     let mut pairs = BTreeSet::new();
     for i in 0..parcels.len() {
         for j in i + 1..parcels.len() {
@@ -77,7 +82,10 @@ fn cell_list_pairs_equal_brute_force_pairs() {
 #[test]
 fn same_numbers_on_one_and_two_threads() {
     let run = |threads: usize| {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("pool");
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .expect("pool");
         pool.install(|| {
             let spec = PackingSpec::<2> {
                 extent: [60e-3, 20e-3],
@@ -103,8 +111,14 @@ fn same_numbers_on_one_and_two_threads() {
             let mut sim = Simulation::new(parcels, packing.domain, law, 6.8e-9, 1e-4);
             sim.advance(200, &mut NoExternal).expect("stable");
             let index = sim.parcels.index_of_ids();
-            let state: Vec<[f64; 2]> = index.iter().map(|&k| sim.parcels.position[k as usize]).collect();
-            let velocity: Vec<[f64; 2]> = index.iter().map(|&k| sim.parcels.velocity[k as usize]).collect();
+            let state: Vec<[f64; 2]> = index
+                .iter()
+                .map(|&k| sim.parcels.position[k as usize])
+                .collect();
+            let velocity: Vec<[f64; 2]> = index
+                .iter()
+                .map(|&k| sim.parcels.velocity[k as usize])
+                .collect();
             (state, velocity)
         })
     };

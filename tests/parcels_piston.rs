@@ -42,7 +42,10 @@ fn compaction_front_speed_obeys_solid_mass_conservation() {
         sim.advance(interval, &mut NoExternal).expect("stable");
         let profile = Profile::along_x(&sim.parcels, &sim.domain, bin);
         let half = 0.5 * piston;
-        let Some(b) = (1..profile.x.len()).rev().find(|&b| profile.velocity[b - 1] > half) else {
+        let Some(b) = (1..profile.x.len())
+            .rev()
+            .find(|&b| profile.velocity[b - 1] > half)
+        else {
             continue;
         };
         let (u0, u1) = (profile.velocity[b - 1], profile.velocity[b]);
@@ -62,8 +65,12 @@ fn compaction_front_speed_obeys_solid_mass_conservation() {
     assert!(fronts.len() >= 5, "front tracked at {} times", fronts.len());
     // Least-squares slope of x_front(t).
     let n = fronts.len() as f64;
-    let (mt, mx) = fronts.iter().fold((0.0, 0.0), |(a, b), (t, x)| (a + t / n, b + x / n));
-    let (sxx, sxy) = fronts.iter().fold((0.0, 0.0), |(a, b), (t, x)| (a + (t - mt).powi(2), b + (t - mt) * (x - mx)));
+    let (mt, mx) = fronts
+        .iter()
+        .fold((0.0, 0.0), |(a, b), (t, x)| (a + t / n, b + x / n));
+    let (sxx, sxy) = fronts.iter().fold((0.0, 0.0), |(a, b), (t, x)| {
+        (a + (t - mt).powi(2), b + (t - mt) * (x - mx))
+    });
     let speed = sxy / sxx;
     // φc: the compacted region's mean fraction at the last sample, when the front has
     // run 7 piston displacements (φc still creeps up by ~0.01 over the run; the relation
@@ -71,7 +78,13 @@ fn compaction_front_speed_obeys_solid_mass_conservation() {
     let phi_c = *compacted.last().expect("samples");
     let phi0 = packing_phi;
     let predicted = phi_c * piston / (phi_c - phi0);
-    assert!(phi_c > phi0 + 0.02, "a compacted region forms: phi_c = {phi_c}");
+    assert!(
+        phi_c > phi0 + 0.02,
+        "a compacted region forms: phi_c = {phi_c}"
+    );
     let error = (speed - predicted).abs() / predicted;
-    assert!(error < 0.05, "front speed {speed} m/s vs {predicted} m/s from φ0 V = φc (V − u)");
+    assert!(
+        error < 0.05,
+        "front speed {speed} m/s vs {predicted} m/s from φ0 V = φc (V − u)"
+    );
 }

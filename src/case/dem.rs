@@ -106,7 +106,10 @@ pub struct ParcelTable {
 
 impl Default for ParcelTable {
     fn default() -> Self {
-        ParcelTable { mass_model: MassModel::Sphere, disc_thickness: 750e-6 }
+        ParcelTable {
+            mass_model: MassModel::Sphere,
+            disc_thickness: 750e-6,
+        }
     }
 }
 
@@ -122,7 +125,10 @@ pub struct Contact {
 
 impl Default for Contact {
     fn default() -> Self {
-        Contact { k_n: 2.25e7, restitution: 0.6 }
+        Contact {
+            k_n: 2.25e7,
+            restitution: 0.6,
+        }
     }
 }
 
@@ -138,7 +144,10 @@ pub struct Numerics {
 
 impl Default for Numerics {
     fn default() -> Self {
-        Numerics { dt_fraction: 0.05, skin: 100e-6 }
+        Numerics {
+            dt_fraction: 0.05,
+            skin: 100e-6,
+        }
     }
 }
 
@@ -177,7 +186,10 @@ pub struct Boundary {
 
 impl Default for Boundary {
     fn default() -> Self {
-        Boundary { x: XBoundary::Walls, piston_speed: 0.0 }
+        Boundary {
+            x: XBoundary::Walls,
+            piston_speed: 0.0,
+        }
     }
 }
 
@@ -206,7 +218,11 @@ pub struct Initial {
 
 impl Default for Initial {
     fn default() -> Self {
-        Initial { setup: Setup::Packing, speed: 0.0, seed: 1 }
+        Initial {
+            setup: Setup::Packing,
+            speed: 0.0,
+            seed: 1,
+        }
     }
 }
 
@@ -242,7 +258,13 @@ pub struct Output {
 
 impl Default for Output {
     fn default() -> Self {
-        Output { times: Vec::new(), profile_dx: 1e-3, parcels: true, vtk: true, plots: true }
+        Output {
+            times: Vec::new(),
+            profile_dx: 1e-3,
+            parcels: true,
+            vtk: true,
+            plots: true,
+        }
     }
 }
 
@@ -274,13 +296,21 @@ impl Validate for DemCase {
         }
         let c = &self.column;
         if !(c.dimension == 2 || c.dimension == 3) {
-            return Err(Invalid::new("column.dimension", c.dimension, "must be 2 or 3"));
+            return Err(Invalid::new(
+                "column.dimension",
+                c.dimension,
+                "must be 2 or 3",
+            ));
         }
         if c.span.len() != c.dimension - 1 {
             return Err(Invalid::new(
                 "column.span",
                 format!("{:?}", c.span),
-                format!("must have {} entries in {}D ([y] in 2D, [y, z] in 3D)", c.dimension - 1, c.dimension),
+                format!(
+                    "must have {} entries in {}D ([y] in 2D, [y, z] in 3D)",
+                    c.dimension - 1,
+                    c.dimension
+                ),
             ));
         }
         require_positive("column.d_min", c.d_min)?;
@@ -318,18 +348,29 @@ impl Validate for DemCase {
         if let Some(phi) = c.phi_2d {
             require_open("column.phi_2d", phi, 0.0, 1.0)?;
             if c.dimension != 2 {
-                return Err(Invalid::new("column.phi_2d", phi, "applies in 2D only (column.dimension = 2)"));
+                return Err(Invalid::new(
+                    "column.phi_2d",
+                    phi,
+                    "applies in 2D only (column.dimension = 2)",
+                ));
             }
         }
         if self.initial.setup == Setup::Packing {
             let (limit, what) = if c.dimension == 2 {
-                (PHI_MAX_2D, "frictionless polydisperse discs jam near 0.84 (2D area fraction)")
+                (
+                    PHI_MAX_2D,
+                    "frictionless polydisperse discs jam near 0.84 (2D area fraction)",
+                )
             } else {
                 (PHI_MAX_3D, "random close packing of spheres is about 0.64")
             };
             let target = self.phi_target();
             if target > limit {
-                let key = if c.phi_2d.is_some() { "column.phi_2d" } else { "column.phi0" };
+                let key = if c.phi_2d.is_some() {
+                    "column.phi_2d"
+                } else {
+                    "column.phi0"
+                };
                 let value = if c.phi_2d.is_some() { target } else { c.phi0 };
                 return Err(Invalid::new(
                     key,
@@ -342,7 +383,11 @@ impl Validate for DemCase {
             }
         }
         if self.parcels.mass_model == MassModel::Disc && c.dimension != 2 {
-            return Err(Invalid::new("parcels.mass_model", "\"disc\"", "applies in 2D only; use \"sphere\""));
+            return Err(Invalid::new(
+                "parcels.mass_model",
+                "\"disc\"",
+                "applies in 2D only; use \"sphere\"",
+            ));
         }
         require_positive("parcels.disc_thickness", self.parcels.disc_thickness)?;
         require_positive("contact.k_n", self.contact.k_n)?;
@@ -360,32 +405,64 @@ impl Validate for DemCase {
         }
         require_positive("numerics.skin", n.skin)?;
         if n.skin > c.d_max {
-            return Err(Invalid::new("numerics.skin", n.skin, format!("must not exceed column.d_max ({})", c.d_max)));
+            return Err(Invalid::new(
+                "numerics.skin",
+                n.skin,
+                format!("must not exceed column.d_max ({})", c.d_max),
+            ));
         }
         let overlap = self.packing.max_overlap;
         if !(overlap > 0.0 && overlap <= 0.1) {
-            return Err(Invalid::new("packing.max_overlap", overlap, "must lie in (0, 0.1]"));
+            return Err(Invalid::new(
+                "packing.max_overlap",
+                overlap,
+                "must lie in (0, 0.1]",
+            ));
         }
         let piston = self.boundary.piston_speed;
         if !(piston >= 0.0 && piston.is_finite()) {
-            return Err(Invalid::new("boundary.piston_speed", piston, "must be zero or positive (towards +x)"));
+            return Err(Invalid::new(
+                "boundary.piston_speed",
+                piston,
+                "must be zero or positive (towards +x)",
+            ));
         }
         if piston > 0.0 && self.boundary.x != XBoundary::Walls {
-            return Err(Invalid::new("boundary.piston_speed", piston, "needs boundary.x = \"walls\""));
+            return Err(Invalid::new(
+                "boundary.piston_speed",
+                piston,
+                "needs boundary.x = \"walls\"",
+            ));
         }
         if self.initial.setup == Setup::Collision && self.boundary.x != XBoundary::Walls {
-            return Err(Invalid::new("initial.setup", "\"collision\"", "needs boundary.x = \"walls\""));
+            return Err(Invalid::new(
+                "initial.setup",
+                "\"collision\"",
+                "needs boundary.x = \"walls\"",
+            ));
         }
         let speed = self.initial.speed;
         if !(speed >= 0.0 && speed.is_finite()) {
-            return Err(Invalid::new("initial.speed", speed, "must be zero or positive"));
+            return Err(Invalid::new(
+                "initial.speed",
+                speed,
+                "must be zero or positive",
+            ));
         }
         if self.initial.setup == Setup::Collision && speed <= 0.0 {
-            return Err(Invalid::new("initial.speed", speed, "must be positive for initial.setup = \"collision\""));
+            return Err(Invalid::new(
+                "initial.speed",
+                speed,
+                "must be positive for initial.setup = \"collision\"",
+            ));
         }
         let t_end = self.time.t_end;
         if !(t_end >= 0.0 && t_end.is_finite()) {
-            return Err(Invalid::new("time.t_end", t_end, "must be zero or positive"));
+            return Err(Invalid::new(
+                "time.t_end",
+                t_end,
+                "must be zero or positive",
+            ));
         }
         for &t in &self.output.times {
             if !(t > 0.0 && t <= t_end) {

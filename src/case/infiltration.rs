@@ -3,7 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::common::GasProperties;
-use super::{Invalid, Validate, require_open, require_positive};
+use super::{Invalid, Validate, num, require_open, require_positive};
 
 /// A complete infiltration case; every table has the documented defaults (Appendix A, C-1.56-0.5).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -136,7 +136,7 @@ impl Default for Numerics {
             dt: 1e-7,
             adaptive: false,
             advection: Advection::Corrected,
-            newton_tolerance: 1e-12,
+            newton_tolerance: 1e-10,
         }
     }
 }
@@ -186,6 +186,25 @@ impl InfiltrationCase {
         }
     }
 
+    /// What the closed-form theory needs, with this case's gas and column.
+    pub fn theory_inputs(&self) -> crate::theory::TheoryInputs {
+        crate::theory::TheoryInputs {
+            mach: self.shock.mach,
+            p_r: self.face_pressure(),
+            phi0: self.column.phi0,
+            phi_comp: self.column.phi_comp,
+            constants: crate::theory::PaperConstants {
+                p0: self.gas.p0,
+                t0: self.gas.t0,
+                gamma: self.gas.gamma,
+                mu: self.gas.mu,
+                d_p: self.column.d_p,
+                rho_p: self.column.rho_p,
+                length: self.column.length,
+            },
+        }
+    }
+
     /// Number of node intervals L/Δx.
     pub fn intervals(&self) -> usize {
         (self.column.length / self.numerics.dx).round() as usize
@@ -199,13 +218,17 @@ impl Validate for InfiltrationCase {
         }
         self.gas.validate()?;
         if !(self.shock.mach > 1.0 && self.shock.mach.is_finite()) {
-            return Err(Invalid::new("shock.mach", self.shock.mach, "must be above 1 (a shock)"));
+            return Err(Invalid::new(
+                "shock.mach",
+                num(self.shock.mach),
+                "must be above 1 (a shock)",
+            ));
         }
         if let Some(bar) = self.shock.p_r_bar {
             if !(bar * 1e5 > self.gas.p0 && bar.is_finite()) {
                 return Err(Invalid::new(
                     "shock.P_r_bar",
-                    bar,
+                    num(bar),
                     format!("must be above gas.P0 ({} bar)", self.gas.p0 / 1e5),
                 ));
             }
@@ -231,21 +254,27 @@ impl Validate for InfiltrationCase {
         if intervals < 4.0 {
             return Err(Invalid::new(
                 "numerics.dx",
-                n.dx,
-                format!("must give at least 4 intervals over column.length ({})", c.length),
+                num(n.dx),
+                format!(
+                    "must give at least 4 intervals over column.length ({})",
+                    c.length
+                ),
             ));
         }
         if (intervals - intervals.round()).abs() > 1e-6 * intervals {
             return Err(Invalid::new(
                 "numerics.dx",
-                n.dx,
-                format!("must divide column.length ({}) into whole intervals", c.length),
+                num(n.dx),
+                format!(
+                    "must divide column.length ({}) into whole intervals",
+                    c.length
+                ),
             ));
         }
         if !c.rigid && n.dx > self.front.width {
             return Err(Invalid::new(
                 "numerics.dx",
-                n.dx,
+                num(n.dx),
                 format!(
                     "too coarse to resolve the front: must not exceed front.width ({})",
                     self.front.width
@@ -258,8 +287,11 @@ impl Validate for InfiltrationCase {
             if !(t > 0.0 && t <= self.time.t_end) {
                 return Err(Invalid::new(
                     "output.times",
-                    t,
-                    format!("each time must lie in (0, time.t_end = {}]", self.time.t_end),
+                    num(t),
+                    format!(
+                        "each time must lie in (0, time.t_end = {}]",
+                        self.time.t_end
+                    ),
                 ));
             }
         }

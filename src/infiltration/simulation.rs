@@ -8,6 +8,10 @@ use super::Problem;
 use super::column::Column;
 use super::{explicit, implicit};
 
+/// Steps between samples of the stability number for `max_stability` (every step is still
+/// checked against the limit).
+const STABILITY_SAMPLE: u64 = 64;
+
 /// Pressure on the nodes at time `t`, and what it takes to advance it.
 #[derive(Debug, Clone)]
 pub struct Simulation {
@@ -21,10 +25,12 @@ pub struct Simulation {
     pub pressure: Vec<f64>,
     /// Steps taken.
     pub steps: u64,
-    /// Largest explicit stability number met so far.
+    /// Largest explicit stability number met so far (sampled every 64 steps).
     pub max_stability: f64,
     /// Most Newton iterations one implicit step needed.
     pub max_newton_iterations: usize,
+    /// Newton iterations of all implicit steps together.
+    pub newton_iterations: u64,
     /// Highest node where P ≠ P0 (the disturbance only grows).
     disturbed: usize,
     /// t = time_base + steps_since_base · dt, exact multiples between Δt changes.
@@ -32,8 +38,6 @@ pub struct Simulation {
     steps_since_base: u64,
     column: Column,
     scratch: Vec<f64>,
-    flux: Vec<f64>,
-    conductance: Vec<f64>,
     workspace: implicit::Workspace,
 }
 
@@ -57,11 +61,10 @@ impl Simulation {
             disturbed: 0,
             max_stability: 0.0,
             max_newton_iterations: 0,
+            newton_iterations: 0,
             time_base: 0.0,
             steps_since_base: 0,
             column,
-            flux: vec![0.0; nodes - 1],
-            conductance: vec![0.0; nodes - 1],
             workspace: implicit::Workspace::new(nodes),
         }
     }
@@ -94,8 +97,13 @@ impl Simulation {
         self.steps += 1;
         self.steps_since_base += 1;
         let (t, t_next) = (self.time(), self.next_time());
-        self.column
-            .advance(&self.problem, self.dt, t, t_next, face_time(self.scheme, t, t_next));
+        self.column.advance(
+            &self.problem,
+            self.dt,
+            t,
+            t_next,
+            face_time(self.scheme, t, t_next),
+        );
         Ok(())
     }
 
@@ -119,33 +127,29 @@ impl Simulation {
     fn step_explicit(&mut self) -> Result<()> {
         loop {
             let faces = self.active_faces();
-            let check = explicit::step(
-                &self.column,
-                &self.pressure,
-                &mut self.scratch,
-                &mut self.flux,
-                &mut self.conductance,
-                faces,
-            );
-            if check.stability <= 1.0 {
-                self.max_stability = self.max_stability.max(check.stability);
+            let sample = (self.steps % STABILITY_SAMPLE == 0)
+                .then(|| explicit::stability(&self.column, &self.pressure, faces).number);
+            let exceeded = explicit::step(&self.column, &self.pressure, &mut self.scratch, faces);
+            if !exceeded {
+                self.max_stability = self.max_stability.max(sample.unwrap_or(0.0));
                 std::mem::swap(&mut self.pressure, &mut self.scratch);
                 self.track_disturbance(faces);
                 return Ok(());
             }
+            let check = explicit::stability(&self.column, &self.pressure, faces);
             let t = self.time();
             if !self.adaptive {
                 return Err(Error::Case(CaseError::Limit {
                     invalid: Invalid::new(
                         "numerics.dt",
-                        self.dt,
+                        crate::case::num(self.dt),
                         format!(
                             "the explicit scheme is unstable here (stability number r = {:.3} > 1 at t = {t:.4e} s, x = {:.4} m); \
                              the limit is numerics.dt <= {:.3e} s. Use a smaller numerics.dt, numerics.adaptive = true, \
                              or numerics.scheme = \"implicit\"",
-                            check.stability,
+                            check.number,
                             self.problem.x(check.node),
-                            self.dt / check.stability
+                            self.dt / check.number
                         ),
                     ),
                 }));
@@ -155,13 +159,22 @@ impl Simulation {
             self.steps_since_base = 0;
             self.dt *= 0.5;
             let t_next = self.next_time();
-            self.column
-                .advance(&self.problem, self.dt, t, t_next, face_time(self.scheme, t, t_next));
+            self.column.advance(
+                &self.problem,
+                self.dt,
+                t,
+                t_next,
+                face_time(self.scheme, t, t_next),
+            );
         }
     }
 
     fn step_implicit(&mut self) -> Result<()> {
-        self.scratch.copy_from_slice(&self.pressure);
+        // Initial guess: linear extrapolation 2Pⁿ − Pⁿ⁻¹ (scratch holds Pⁿ⁻¹, or Pⁿ at the
+        // start); it saves Newton iterations where the front moves steadily.
+        for (guess, &p) in self.scratch.iter_mut().zip(&self.pressure) {
+            *guess = 2.0 * p - *guess;
+        }
         let outcome = implicit::step(
             &self.column,
             &self.pressure,
@@ -181,13 +194,18 @@ impl Simulation {
             });
         }
         self.max_newton_iterations = self.max_newton_iterations.max(outcome.iterations);
+        self.newton_iterations += outcome.iterations as u64;
         std::mem::swap(&mut self.pressure, &mut self.scratch);
         Ok(())
     }
 
     /// Stops the run if any pressure is non-finite or not positive, naming where and when.
     pub fn check_physical(&self) -> Result<()> {
-        match self.pressure.iter().position(|p| !(p.is_finite() && *p > 0.0)) {
+        match self
+            .pressure
+            .iter()
+            .position(|p| !(p.is_finite() && *p > 0.0))
+        {
             None => Ok(()),
             Some(i) => Err(Error::Unstable {
                 t: self.time(),

@@ -58,11 +58,17 @@ fn register_embedded_font() {
 fn extent(values: impl Iterator<Item = f64>) -> (f64, f64) {
     let (lo, hi) = values
         .filter(|v| v.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)));
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+            (lo.min(v), hi.max(v))
+        });
     if !lo.is_finite() {
         return (0.0, 1.0);
     }
-    let pad = if hi > lo { 0.04 * (hi - lo) } else { 0.5 * lo.abs().max(1e-12) };
+    let pad = if hi > lo {
+        0.04 * (hi - lo)
+    } else {
+        0.5 * lo.abs().max(1e-12)
+    };
     (lo - pad, hi + pad)
 }
 
@@ -76,8 +82,12 @@ fn draw(path: &Path, chart: &Chart) -> std::result::Result<(), Box<dyn std::erro
     let root = BitMapBackend::new(path, (900, 600)).into_drawing_area();
     root.fill(&WHITE)?;
     let points = || chart.series.iter().flat_map(|s| s.points.iter());
-    let x_range = chart.x_range.unwrap_or_else(|| extent(points().map(|p| p.0)));
-    let y_range = chart.y_range.unwrap_or_else(|| extent(points().map(|p| p.1)));
+    let x_range = chart
+        .x_range
+        .unwrap_or_else(|| extent(points().map(|p| p.0)));
+    let y_range = chart
+        .y_range
+        .unwrap_or_else(|| extent(points().map(|p| p.1)));
     let mut ctx = ChartBuilder::on(&root)
         .caption(&chart.title, ("sans-serif", 24))
         .margin(16)
@@ -92,15 +102,21 @@ fn draw(path: &Path, chart: &Chart) -> std::result::Result<(), Box<dyn std::erro
         .draw()?;
     for (i, s) in chart.series.iter().enumerate() {
         let color = Palette99::pick(i).to_rgba();
-        let pts = s.points.iter().copied().filter(|p| p.0.is_finite() && p.1.is_finite());
+        let pts = s
+            .points
+            .iter()
+            .copied()
+            .filter(|p| p.0.is_finite() && p.1.is_finite());
         let drawn = match s.style {
             Style::Line => ctx.draw_series(LineSeries::new(pts, color.stroke_width(2)))?,
-            Style::Dashed => ctx.draw_series(DashedLineSeries::new(pts, 8, 5, color.stroke_width(2)))?,
+            Style::Dashed => {
+                ctx.draw_series(DashedLineSeries::new(pts, 8, 5, color.stroke_width(2)))?
+            }
             Style::Markers => ctx.draw_series(pts.map(|p| Circle::new(p, 4, color.filled())))?,
         };
-        drawn
-            .label(s.label.as_str())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(3)));
+        drawn.label(s.label.as_str()).legend(move |(x, y)| {
+            PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(3))
+        });
     }
     ctx.configure_series_labels()
         .background_style(WHITE.mix(0.85))
@@ -140,7 +156,9 @@ fn draw_discs(
     let (y0, y1) = picture.y_range;
     let (caption, margin, label_area) = (60u32, 10u32, 40u32);
     let plot_width = width.saturating_sub(2 * margin + label_area).max(1);
-    let plot_height = ((plot_width as f64) * (y1 - y0) / (x1 - x0)).ceil().max(1.0) as u32;
+    let plot_height = ((plot_width as f64) * (y1 - y0) / (x1 - x0))
+        .ceil()
+        .max(1.0) as u32;
     let height = plot_height + caption + 2 * margin + label_area;
     let root = BitMapBackend::new(path, (width, height)).into_drawing_area();
     root.fill(&WHITE)?;
@@ -150,21 +168,39 @@ fn draw_discs(
         .x_label_area_size(label_area)
         .y_label_area_size(label_area)
         .build_cartesian_2d(x0..x1, y0..y1)?;
-    ctx.configure_mesh().disable_mesh().label_style(("sans-serif", 13)).draw()?;
+    ctx.configure_mesh()
+        .disable_mesh()
+        .label_style(("sans-serif", 13))
+        .draw()?;
     let pixels_per_unit = plot_width as f64 / (x1 - x0);
     let (v0, v1) = picture.value_range;
-    ctx.draw_series(picture.discs.iter().filter(|d| d.0.is_finite() && d.1.is_finite()).map(|&(x, y, r, v)| {
-        let colour = viridis(((v - v0) / (v1 - v0)).clamp(0.0, 1.0));
-        Circle::new((x, y), (r * pixels_per_unit).round().max(1.0) as i32, colour.filled())
-    }))?;
+    ctx.draw_series(
+        picture
+            .discs
+            .iter()
+            .filter(|d| d.0.is_finite() && d.1.is_finite())
+            .map(|&(x, y, r, v)| {
+                let colour = viridis(((v - v0) / (v1 - v0)).clamp(0.0, 1.0));
+                Circle::new(
+                    (x, y),
+                    (r * pixels_per_unit).round().max(1.0) as i32,
+                    colour.filled(),
+                )
+            }),
+    )?;
     root.present()?;
     Ok(())
 }
 
 /// The viridis colour map at f in [0, 1], linear between five of its anchor colours.
 fn viridis(f: f64) -> RGBColor {
-    const ANCHORS: [(u8, u8, u8); 5] =
-        [(68, 1, 84), (59, 82, 139), (33, 145, 140), (94, 201, 98), (253, 231, 37)];
+    const ANCHORS: [(u8, u8, u8); 5] = [
+        (68, 1, 84),
+        (59, 82, 139),
+        (33, 145, 140),
+        (94, 201, 98),
+        (253, 231, 37),
+    ];
     let x = if f.is_finite() { f * 4.0 } else { 0.0 };
     let k = (x.floor() as usize).min(3);
     let t = x - k as f64;

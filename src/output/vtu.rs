@@ -3,8 +3,8 @@
 use std::path::Path;
 
 use vtkio::model::{
-    Attribute, Attributes, ByteOrder, CellType, Cells, DataArray, DataSet, UnstructuredGridPiece, Version,
-    VertexNumbers, Vtk,
+    Attribute, Attributes, ByteOrder, CellType, Cells, DataArray, DataSet, UnstructuredGridPiece,
+    Version, VertexNumbers, Vtk,
 };
 
 use crate::error::{Error, Result};
@@ -19,16 +19,28 @@ pub fn write_points(
     let n = points.len() as u64;
     let mut data = Attributes::new();
     for (name, values) in scalars {
-        data.point.push(Attribute::DataArray(DataArray::scalars(*name, 1).with_data(values.to_vec())));
+        data.point.push(Attribute::DataArray(
+            DataArray::scalars(*name, 1).with_data(values.to_vec()),
+        ));
     }
     for (name, values) in vectors {
         let flat: Vec<f64> = values.iter().flatten().copied().collect();
-        data.point.push(Attribute::DataArray(DataArray::vectors(*name).with_data(flat)));
+        data.point.push(Attribute::DataArray(
+            DataArray::vectors(*name).with_data(flat),
+        ));
     }
     let piece = UnstructuredGridPiece {
-        points: points.iter().flatten().copied().collect::<Vec<f64>>().into(),
+        points: points
+            .iter()
+            .flatten()
+            .copied()
+            .collect::<Vec<f64>>()
+            .into(),
         cells: Cells {
-            cell_verts: VertexNumbers::XML { connectivity: (0..n).collect(), offsets: (1..=n).collect() },
+            cell_verts: VertexNumbers::XML {
+                connectivity: (0..n).collect(),
+                offsets: (1..=n).collect(),
+            },
             types: vec![CellType::Vertex; points.len()],
         },
         data,
@@ -40,5 +52,6 @@ pub fn write_points(
         data: DataSet::inline(piece),
         file_path: None,
     };
-    vtk.export(path).map_err(|e| Error::Output(format!("{}: {e}", path.display())))
+    vtk.export(path)
+        .map_err(|e| Error::Output(format!("{}: {e}", path.display())))
 }

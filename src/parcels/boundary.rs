@@ -42,11 +42,26 @@ impl<const D: usize> Domain<D> {
         let mut walls = Vec::new();
         for axis in 0..D {
             if !periodic[axis] {
-                walls.push(Wall { axis, normal_sign: 1.0, position: 0.0, velocity: 0.0 });
-                walls.push(Wall { axis, normal_sign: -1.0, position: extent[axis], velocity: 0.0 });
+                walls.push(Wall {
+                    axis,
+                    normal_sign: 1.0,
+                    position: 0.0,
+                    velocity: 0.0,
+                });
+                walls.push(Wall {
+                    axis,
+                    normal_sign: -1.0,
+                    position: extent[axis],
+                    velocity: 0.0,
+                });
             }
         }
-        Self { low: [0.0; D], high: extent, periodic, walls }
+        Self {
+            low: [0.0; D],
+            high: extent,
+            periodic,
+            walls,
+        }
     }
 
     /// Box length along `axis` [m].

@@ -34,9 +34,17 @@ struct Images<const D: usize> {
 
 impl<const D: usize> Images<D> {
     fn of(domain: &Domain<D>) -> Self {
-        let length: [f64; D] =
-            std::array::from_fn(|k| if domain.periodic[k] { domain.length(k) } else { 0.0 });
-        Self { length, inverse: length.map(|l| if l > 0.0 { 1.0 / l } else { 0.0 }) }
+        let length: [f64; D] = std::array::from_fn(|k| {
+            if domain.periodic[k] {
+                domain.length(k)
+            } else {
+                0.0
+            }
+        });
+        Self {
+            length,
+            inverse: length.map(|l| if l > 0.0 { 1.0 / l } else { 0.0 }),
+        }
     }
 
     /// Shortest image, branch-free: s − L·round(s/L) (one rounding instruction with SSE4.1).
@@ -64,7 +72,14 @@ pub fn contact_accelerations<const D: usize>(
     law: &ContactLaw,
     domain: &Domain<D>,
 ) -> f64 {
-    let Parcels { position, velocity, acceleration, diameter, mass, .. } = parcels;
+    let Parcels {
+        position,
+        velocity,
+        acceleration,
+        diameter,
+        mass,
+        ..
+    } = parcels;
     let kernel = Kernel {
         position,
         velocity,
@@ -77,7 +92,8 @@ pub fn contact_accelerations<const D: usize>(
         images: Images::of(domain),
     };
     #[cfg(target_arch = "x86_64")]
-    let fast = std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma");
+    let fast =
+        std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma");
     acceleration
         .par_chunks_mut(CHUNK)
         .enumerate()
@@ -115,7 +131,17 @@ impl<const D: usize> Kernel<'_, D> {
     /// Accelerations of parcels first.. into `out`; the largest relative overlap.
     #[inline(always)]
     fn chunk(&self, first: usize, out: &mut [[f64; D]]) -> f64 {
-        let Kernel { position, velocity, diameter, mass, neighbours, damping, law, walls, images } = self;
+        let Kernel {
+            position,
+            velocity,
+            diameter,
+            mass,
+            neighbours,
+            damping,
+            law,
+            walls,
+            images,
+        } = self;
         let stiffness = law.stiffness;
         let mut max_overlap_rel = 0.0f64;
         for (offset, a) in out.iter_mut().enumerate() {
@@ -125,7 +151,10 @@ impl<const D: usize> Kernel<'_, D> {
             let mut force = [0.0; D];
             let begin = neighbours.start[i] as usize;
             let end = neighbours.start[i + 1] as usize;
-            for (&j, &gamma) in neighbours.index[begin..end].iter().zip(&damping[begin..end]) {
+            for (&j, &gamma) in neighbours.index[begin..end]
+                .iter()
+                .zip(&damping[begin..end])
+            {
                 let j = j as usize;
                 let mut separation = [0.0; D];
                 for k in 0..D {

@@ -144,7 +144,9 @@ fn place<const D: usize>(
     let cell = scale * spec.d_max;
     let cells: [i64; D] = std::array::from_fn(|k| ((spec.extent[k] / cell).floor() as i64).max(1));
     let key = |x: &[f64; D]| -> [i64; D] {
-        std::array::from_fn(|k| ((x[k] / spec.extent[k] * cells[k] as f64).floor() as i64).clamp(0, cells[k] - 1))
+        std::array::from_fn(|k| {
+            ((x[k] / spec.extent[k] * cells[k] as f64).floor() as i64).clamp(0, cells[k] - 1)
+        })
     };
     let mut order: Vec<usize> = (0..diameters.len()).collect();
     order.sort_by(|&a, &b| diameters[b].total_cmp(&diameters[a]).then(a.cmp(&b)));
@@ -161,7 +163,17 @@ fn place<const D: usize>(
                     random.uniform_in(r, spec.extent[k] - r)
                 };
             }
-            if is_free(&x, r, scale, &key(&x), &cells, &buckets, &positions, diameters, &domain) {
+            if is_free(
+                &x,
+                r,
+                scale,
+                &key(&x),
+                &cells,
+                &buckets,
+                &positions,
+                diameters,
+                &domain,
+            ) {
                 break;
             }
         }
@@ -221,13 +233,25 @@ pub fn pack<const D: usize>(spec: &PackingSpec<D>) -> Result<Packing<D>, Packing
 
     let mut parcels = Parcels::new();
     for (x, &d) in positions.iter().zip(&diameters) {
-        parcels.push(*x, [0.0; D], d, spec.mass_model.mass(d, spec.rho_p), spec.particle_diameter);
+        parcels.push(
+            *x,
+            [0.0; D],
+            d,
+            spec.mass_model.mass(d, spec.rho_p),
+            spec.particle_diameter,
+        );
     }
     let law = ContactLaw::new(spec.stiffness, RELAX_RESTITUTION);
     let t_c = smallest_contact_time(&parcels.mass, &law);
     let domain = Domain::with_walls(spec.extent, spec.periodic);
     // Built at full size so the cells fit the grown parcels; then shrunk to the start.
-    let mut simulation = Simulation::new(parcels, domain, law, RELAX_DT_FRACTION * t_c, 0.1 * spec.d_min);
+    let mut simulation = Simulation::new(
+        parcels,
+        domain,
+        law,
+        RELAX_DT_FRACTION * t_c,
+        0.1 * spec.d_min,
+    );
     set_scale(&mut simulation, &diameters, scale);
     simulation.rebuild();
     let mut damping = ViscousDamping { rate: 0.2 / t_c };
@@ -237,7 +261,9 @@ pub fn pack<const D: usize>(spec: &PackingSpec<D>) -> Result<Packing<D>, Packing
     let max_steps = (MAX_STEPS_FACTOR * growth_steps).max(20_000.0) as u64;
     let mut full_size_at = None;
     loop {
-        simulation.advance(1, &mut damping).map_err(PackingError::Unstable)?;
+        simulation
+            .advance(1, &mut damping)
+            .map_err(PackingError::Unstable)?;
         if scale < 1.0 {
             if simulation.max_overlap_rel < GROWTH_GATE * tolerance {
                 let next = (scale + GROWTH_PER_STEP).min(1.0);
@@ -248,7 +274,10 @@ pub fn pack<const D: usize>(spec: &PackingSpec<D>) -> Result<Packing<D>, Packing
         } else {
             let since = *full_size_at.get_or_insert(simulation.steps);
             let relaxed = simulation.max_overlap_rel <= 0.25 * tolerance;
-            if relaxed || (simulation.steps - since >= FINAL_RELAX_STEPS && simulation.max_overlap_rel <= tolerance) {
+            if relaxed
+                || (simulation.steps - since >= FINAL_RELAX_STEPS
+                    && simulation.max_overlap_rel <= tolerance)
+            {
                 break;
             }
         }
@@ -264,7 +293,11 @@ pub fn pack<const D: usize>(spec: &PackingSpec<D>) -> Result<Packing<D>, Packing
     }
     let steps = simulation.steps;
     let max_overlap_rel = simulation.max_overlap_rel;
-    let Simulation { mut parcels, domain, .. } = simulation;
+    let Simulation {
+        mut parcels,
+        domain,
+        ..
+    } = simulation;
     for v in parcels.velocity.iter_mut() {
         *v = [0.0; D];
     }
@@ -274,7 +307,13 @@ pub fn pack<const D: usize>(spec: &PackingSpec<D>) -> Result<Packing<D>, Packing
     let order = parcels.index_of_ids();
     parcels.permute(&order);
     let phi_achieved = parcels.solid_measure() / domain.measure();
-    Ok(Packing { parcels, domain, phi_achieved, max_overlap_rel, steps })
+    Ok(Packing {
+        parcels,
+        domain,
+        phi_achieved,
+        max_overlap_rel,
+        steps,
+    })
 }
 
 /// Sets every parcel's diameter to `scale` × its final diameter (indexed by id).

@@ -17,7 +17,11 @@ pub struct Profile {
 
 impl Profile {
     /// Profile over [domain.low[0], domain.high[0]] with bins about `bin_width` wide.
-    pub fn along_x<const D: usize>(parcels: &Parcels<D>, domain: &Domain<D>, bin_width: f64) -> Self {
+    pub fn along_x<const D: usize>(
+        parcels: &Parcels<D>,
+        domain: &Domain<D>,
+        bin_width: f64,
+    ) -> Self {
         let length = domain.length(0);
         let bins = ((length / bin_width).round() as usize).max(1);
         let width = length / bins as f64;
@@ -33,7 +37,9 @@ impl Profile {
             mass[b] += parcels.mass[i];
         }
         Self {
-            x: (0..bins).map(|b| domain.low[0] + (b as f64 + 0.5) * width).collect(),
+            x: (0..bins)
+                .map(|b| domain.low[0] + (b as f64 + 0.5) * width)
+                .collect(),
             phi: solid.iter().map(|s| s / (width * cross)).collect(),
             velocity: momentum
                 .iter()

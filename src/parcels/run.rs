@@ -47,12 +47,20 @@ pub fn run(case: &DemCase, ctx: &RunContext) -> Result<RunReport> {
 fn mass_model(case: &DemCase) -> MassModel {
     match case.parcels.mass_model {
         CaseMassModel::Sphere => MassModel::Sphere,
-        CaseMassModel::Disc => MassModel::Disc { thickness: case.parcels.disc_thickness },
+        CaseMassModel::Disc => MassModel::Disc {
+            thickness: case.parcels.disc_thickness,
+        },
     }
 }
 
 fn extent<const D: usize>(case: &DemCase) -> [f64; D] {
-    std::array::from_fn(|k| if k == 0 { case.column.length } else { case.column.span[k - 1] })
+    std::array::from_fn(|k| {
+        if k == 0 {
+            case.column.length
+        } else {
+            case.column.span[k - 1]
+        }
+    })
 }
 
 fn periodic<const D: usize>(case: &DemCase) -> [bool; D] {
@@ -80,8 +88,16 @@ fn prepare<const D: usize>(case: &DemCase) -> Result<Prepared<D>> {
             let packing = pack(&spec).map_err(|e| match e {
                 PackingError::Unreachable { .. } => Error::Case(CaseError::Limit {
                     invalid: Invalid::new(
-                        if c.phi_2d.is_some() { "column.phi_2d" } else { "column.phi0" },
-                        if c.phi_2d.is_some() { case.phi_target() } else { c.phi0 },
+                        if c.phi_2d.is_some() {
+                            "column.phi_2d"
+                        } else {
+                            "column.phi0"
+                        },
+                        if c.phi_2d.is_some() {
+                            case.phi_target()
+                        } else {
+                            c.phi0
+                        },
                         e.to_string(),
                     ),
                 }),
@@ -130,7 +146,8 @@ fn collision_parcels<const D: usize>(case: &DemCase) -> Parcels<D> {
     let (m0, m1) = (model.mass(c.d_min, c.rho_p), model.mass(c.d_max, c.rho_p));
     let speed = case.initial.speed;
     let gap = 1e-3 * c.d_min;
-    let mut centre: [f64; D] = std::array::from_fn(|k| if k == 0 { 0.0 } else { 0.5 * c.span[k - 1] });
+    let mut centre: [f64; D] =
+        std::array::from_fn(|k| if k == 0 { 0.0 } else { 0.5 * c.span[k - 1] });
     let along = |x: f64, centre: &mut [f64; D]| {
         centre[0] = x;
         *centre
@@ -139,15 +156,42 @@ fn collision_parcels<const D: usize>(case: &DemCase) -> Parcels<D> {
     let mut parcels = Parcels::new();
     let middle = 0.5 * c.length;
     let half_contact = 0.25 * (c.d_min + c.d_max) + 0.5 * gap;
-    parcels.push(along(middle - half_contact, &mut centre), velocity(speed * m1 / (m0 + m1)), c.d_min, m0, c.d_p);
-    parcels.push(along(middle + half_contact, &mut centre), velocity(-speed * m0 / (m0 + m1)), c.d_max, m1, c.d_p);
-    parcels.push(along(0.5 * c.d_min + gap, &mut centre), velocity(-speed), c.d_min, m0, c.d_p);
+    parcels.push(
+        along(middle - half_contact, &mut centre),
+        velocity(speed * m1 / (m0 + m1)),
+        c.d_min,
+        m0,
+        c.d_p,
+    );
+    parcels.push(
+        along(middle + half_contact, &mut centre),
+        velocity(-speed * m0 / (m0 + m1)),
+        c.d_max,
+        m1,
+        c.d_p,
+    );
+    parcels.push(
+        along(0.5 * c.d_min + gap, &mut centre),
+        velocity(-speed),
+        c.d_min,
+        m0,
+        c.d_p,
+    );
     parcels
 }
 
 fn unstable(instability: Instability) -> Error {
-    let location = instability.location.iter().map(|x| format!("{x:.6e}")).collect::<Vec<_>>().join(", ");
-    Error::Unstable { t: instability.time, location: format!("near x = ({location}) m"), detail: instability.detail }
+    let location = instability
+        .location
+        .iter()
+        .map(|x| format!("{x:.6e}"))
+        .collect::<Vec<_>>()
+        .join(", ");
+    Error::Unstable {
+        t: instability.time,
+        location: format!("near x = ({location}) m"),
+        detail: instability.detail,
+    }
 }
 
 /// Open output files of a run.
@@ -178,19 +222,42 @@ fn snapshot<const D: usize>(
     let diameter: Vec<f64> = order.iter().map(|&k| p.diameter[k as usize]).collect();
     let profile = Profile::along_x(p, domain, case.output.profile_dx);
     let phi_local = local_fraction(&position, &diameter, domain, &profile);
-    let point = |x: &[f64; D]| -> [f64; 3] { std::array::from_fn(|k| if k < D { x[k] } else { 0.0 }) };
-    let velocity: Vec<[f64; 3]> = order.iter().map(|&k| point(&p.velocity[k as usize])).collect();
+    let point =
+        |x: &[f64; D]| -> [f64; 3] { std::array::from_fn(|k| if k < D { x[k] } else { 0.0 }) };
+    let velocity: Vec<[f64; 3]> = order
+        .iter()
+        .map(|&k| point(&p.velocity[k as usize]))
+        .collect();
     if let Some(out) = writers.parcels.as_mut() {
         for id in 0..position.len() {
             let x = point(&position[id]);
             let v = velocity[id];
-            out.row(&[t, id as f64, x[0], x[1], x[2], v[0], v[1], v[2], diameter[id], phi_local[id]])?;
+            out.row(&[
+                t,
+                id as f64,
+                x[0],
+                x[1],
+                x[2],
+                v[0],
+                v[1],
+                v[2],
+                diameter[id],
+                phi_local[id],
+            ])?;
         }
     }
     for ((x, phi), u) in profile.x.iter().zip(&profile.phi).zip(&profile.velocity) {
         writers.profiles.row(&[t, *x, *phi, *u])?;
     }
-    writers.profile_history.push((t, profile.x.iter().copied().zip(profile.phi.iter().copied()).collect()));
+    writers.profile_history.push((
+        t,
+        profile
+            .x
+            .iter()
+            .copied()
+            .zip(profile.phi.iter().copied())
+            .collect(),
+    ));
     if case.output.vtk {
         let name = format!("parcels_{:04}.vtu", writers.vtk.len());
         let points: Vec<[f64; 3]> = position.iter().map(point).collect();
@@ -198,7 +265,11 @@ fn snapshot<const D: usize>(
         vtu::write_points(
             &dir.join("vtk").join(&name),
             &points,
-            &[("id", &ids), ("diameter", &diameter), ("phi_local", &phi_local)],
+            &[
+                ("id", &ids),
+                ("diameter", &diameter),
+                ("phi_local", &phi_local),
+            ],
             &[("velocity", &velocity)],
         )?;
         writers.vtk.push((t, name));
@@ -224,7 +295,10 @@ fn local_fraction<const D: usize>(
         };
         return voronoi::local_volume_fraction(&planar, diameter, &plane);
     }
-    let width = profile.x.get(1).map_or(domain.length(0), |x1| x1 - profile.x[0]);
+    let width = profile
+        .x
+        .get(1)
+        .map_or(domain.length(0), |x1| x1 - profile.x[0]);
     position
         .iter()
         .map(|x| {
@@ -239,7 +313,11 @@ fn run_in<const D: usize>(case: &DemCase, ctx: &RunContext) -> Result<RunReport>
     let prepared = prepare::<D>(case)?;
     let mut domain = prepared.domain;
     if case.boundary.piston_speed > 0.0 {
-        for wall in domain.walls.iter_mut().filter(|w| w.axis == 0 && w.normal_sign > 0.0) {
+        for wall in domain
+            .walls
+            .iter_mut()
+            .filter(|w| w.axis == 0 && w.normal_sign > 0.0)
+        {
             wall.velocity = case.boundary.piston_speed;
         }
     }
@@ -254,7 +332,14 @@ fn run_in<const D: usize>(case: &DemCase, ctx: &RunContext) -> Result<RunReport>
     }
     let parcels_header = ["t", "id", "x", "y", "z", "vx", "vy", "vz", "d", "phi_local"];
     let mut writers = Writers {
-        parcels: if case.output.parcels { Some(CsvWriter::create(&dir.join("parcels.csv"), &parcels_header)?) } else { None },
+        parcels: if case.output.parcels {
+            Some(CsvWriter::create(
+                &dir.join("parcels.csv"),
+                &parcels_header,
+            )?)
+        } else {
+            None
+        },
         profiles: CsvWriter::create(&dir.join("profiles.csv"), &["t", "x", "phi", "u_p"])?,
         vtk: Vec::new(),
         profile_history: Vec::new(),
@@ -265,7 +350,12 @@ fn run_in<const D: usize>(case: &DemCase, ctx: &RunContext) -> Result<RunReport>
     }
 
     let total_steps = (case.time.t_end / dt).round() as u64;
-    let mut events: Vec<u64> = case.output.times.iter().map(|t| (t / dt).round() as u64).collect();
+    let mut events: Vec<u64> = case
+        .output
+        .times
+        .iter()
+        .map(|t| (t / dt).round() as u64)
+        .collect();
     events.push(total_steps);
     events.sort_unstable();
     events.dedup();
@@ -291,7 +381,12 @@ fn run_in<const D: usize>(case: &DemCase, ctx: &RunContext) -> Result<RunReport>
     if let Some(out) = writers.parcels.take() {
         out.finish()?;
     }
-    let Writers { profiles, vtk, profile_history, .. } = writers;
+    let Writers {
+        profiles,
+        vtk,
+        profile_history,
+        ..
+    } = writers;
     profiles.finish()?;
     if case.output.vtk {
         pvd::write_series(&dir.join("vtk").join("series.pvd"), &vtk)?;
@@ -316,7 +411,10 @@ fn run_in<const D: usize>(case: &DemCase, ctx: &RunContext) -> Result<RunReport>
         r.insert("phi_target_3d".into(), json_number(case.phi_3d(phi_target)));
         let phi_achieved = sim.parcels.solid_measure() / sim.domain.measure();
         r.insert("phi_achieved".into(), json_number(phi_achieved));
-        r.insert("phi_achieved_3d".into(), json_number(case.phi_3d(phi_achieved)));
+        r.insert(
+            "phi_achieved_3d".into(),
+            json_number(case.phi_3d(phi_achieved)),
+        );
         r.insert("max_overlap_rel".into(), json_number(max_overlap));
         r.insert("packing_steps".into(), steps.into());
         r.insert("packing_seconds".into(), json_number(seconds));
@@ -343,12 +441,21 @@ fn run_in<const D: usize>(case: &DemCase, ctx: &RunContext) -> Result<RunReport>
         m.insert("wall".into(), json_number(wall));
         r.insert("restitution_measured".into(), Value::Object(m));
     }
-    Ok(RunReport { steps: sim.steps, wall_seconds: solve_seconds, seed: Some(case.initial.seed), results: r })
+    Ok(RunReport {
+        steps: sim.steps,
+        wall_seconds: solve_seconds,
+        seed: Some(case.initial.seed),
+        results: r,
+    })
 }
 
 /// x-velocity of each parcel by id.
 fn velocities_by_id<const D: usize>(parcels: &Parcels<D>) -> Vec<f64> {
-    parcels.index_of_ids().iter().map(|&k| parcels.velocity[k as usize][0]).collect()
+    parcels
+        .index_of_ids()
+        .iter()
+        .map(|&k| parcels.velocity[k as usize][0])
+        .collect()
 }
 
 fn write_profile_plot<const D: usize>(
@@ -367,7 +474,11 @@ fn write_profile_plot<const D: usize>(
         &Chart {
             title: format!("{}: span-averaged solid fraction", case.name),
             x_label: "x (m)".into(),
-            y_label: if D == 2 { "phi (2D area fraction)".into() } else { "phi".into() },
+            y_label: if D == 2 {
+                "phi (2D area fraction)".into()
+            } else {
+                "phi".into()
+            },
             series,
             ..Chart::default()
         },

@@ -129,8 +129,12 @@ impl<const D: usize> Simulation<D> {
 
     /// Rebuilds the neighbour list now (after the caller changed positions or diameters).
     pub fn rebuild(&mut self) {
-        self.neighbours =
-            NeighbourList::build(&mut self.parcels, &self.domain, &self.grid, self.neighbours.skin);
+        self.neighbours = NeighbourList::build(
+            &mut self.parcels,
+            &self.domain,
+            &self.grid,
+            self.neighbours.skin,
+        );
         self.damping = pair_damping(&self.parcels, &self.neighbours, &self.law);
         self.travelled = 0.0;
         self.rebuilds += 1;
@@ -169,7 +173,11 @@ impl<const D: usize> Simulation<D> {
             if !speed2.is_finite() {
                 let (location, detail) = self.worst_velocity();
                 self.forces_current = false;
-                return Err(Instability { time: self.time + h, location, detail });
+                return Err(Instability {
+                    time: self.time + h,
+                    location,
+                    detail,
+                });
             }
             self.domain.move_walls(h);
             self.time += h;
@@ -186,8 +194,7 @@ impl<const D: usize> Simulation<D> {
 
     /// Accelerations at the current positions and velocities.
     fn evaluate(&mut self, external: &mut impl ExternalAcceleration<D>) -> Result<(), Instability> {
-        self.max_overlap_rel =
-            contact_accelerations(
+        self.max_overlap_rel = contact_accelerations(
             &mut self.parcels,
             &self.neighbours,
             &self.damping,
@@ -222,8 +229,15 @@ impl<const D: usize> Simulation<D> {
             .position(|v| v.iter().any(|c| !c.is_finite()))
             .unwrap_or(0);
         (
-            self.parcels.position.get(bad).map(|p| p.to_vec()).unwrap_or_default(),
-            format!("non-finite velocity of parcel {}", self.parcels.id.get(bad).unwrap_or(&0)),
+            self.parcels
+                .position
+                .get(bad)
+                .map(|p| p.to_vec())
+                .unwrap_or_default(),
+            format!(
+                "non-finite velocity of parcel {}",
+                self.parcels.id.get(bad).unwrap_or(&0)
+            ),
         )
     }
 
@@ -242,7 +256,11 @@ impl<const D: usize> Simulation<D> {
                 worst = (rel, i);
             }
         }
-        self.parcels.position.get(worst.1).map(|p| p.to_vec()).unwrap_or_default()
+        self.parcels
+            .position
+            .get(worst.1)
+            .map(|p| p.to_vec())
+            .unwrap_or_default()
     }
 }
 
@@ -261,7 +279,12 @@ pub fn smallest_contact_time(masses: &[f64], law: &ContactLaw) -> f64 {
 /// v += kick · a, then x += h · v; returns max |v|² after the kick, or NaN when any
 /// velocity is not finite.
 fn kick_drift<const D: usize>(parcels: &mut Parcels<D>, kick: f64, h: f64) -> f64 {
-    let Parcels { position, velocity, acceleration, .. } = parcels;
+    let Parcels {
+        position,
+        velocity,
+        acceleration,
+        ..
+    } = parcels;
     let (speed2, sum) = position
         .par_chunks_mut(CHUNK)
         .zip(velocity.par_chunks_mut(CHUNK))
@@ -287,7 +310,11 @@ fn kick_drift<const D: usize>(parcels: &mut Parcels<D>, kick: f64, h: f64) -> f6
 
 /// v += kick · a.
 fn kick_only<const D: usize>(parcels: &mut Parcels<D>, kick: f64) {
-    let Parcels { velocity, acceleration, .. } = parcels;
+    let Parcels {
+        velocity,
+        acceleration,
+        ..
+    } = parcels;
     velocity
         .par_chunks_mut(CHUNK)
         .zip(acceleration.par_chunks(CHUNK))

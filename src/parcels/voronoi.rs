@@ -21,17 +21,26 @@ pub fn laguerre_areas(positions: &[[f64; 2]], diameters: &[f64], domain: &Domain
     let grid = CellGrid::new(domain, cell, 4 * positions.len() + 64);
     let (start, order) = grid.sort(positions);
     let mut areas = vec![0.0; positions.len()];
-    areas.par_chunks_mut(CHUNK).enumerate().for_each(|(chunk, out)| {
-        for (offset, area) in out.iter_mut().enumerate() {
-            let i = chunk * CHUNK + offset;
-            *area = cell_area(i, positions, diameters, domain, &grid, &start, &order, r_max);
-        }
-    });
+    areas
+        .par_chunks_mut(CHUNK)
+        .enumerate()
+        .for_each(|(chunk, out)| {
+            for (offset, area) in out.iter_mut().enumerate() {
+                let i = chunk * CHUNK + offset;
+                *area = cell_area(
+                    i, positions, diameters, domain, &grid, &start, &order, r_max,
+                );
+            }
+        });
     areas
 }
 
 /// Local solid fraction φ_i = π d_i²/4 / A_i of each disc.
-pub fn local_volume_fraction(positions: &[[f64; 2]], diameters: &[f64], domain: &Domain<2>) -> Vec<f64> {
+pub fn local_volume_fraction(
+    positions: &[[f64; 2]],
+    diameters: &[f64],
+    domain: &Domain<2>,
+) -> Vec<f64> {
     laguerre_areas(positions, diameters, domain)
         .iter()
         .zip(diameters)
@@ -67,7 +76,12 @@ fn cell_area(
                 hi[k] = hi[k].min(domain.high[k] - xi[k]);
             }
         }
-        polygon.extend_from_slice(&[[lo[0], lo[1]], [hi[0], lo[1]], [hi[0], hi[1]], [lo[0], hi[1]]]);
+        polygon.extend_from_slice(&[
+            [lo[0], lo[1]],
+            [hi[0], lo[1]],
+            [hi[0], hi[1]],
+            [lo[0], hi[1]],
+        ]);
         let reach = (search / size[0].min(size[1])).ceil() as usize;
         let mut scratch = Vec::with_capacity(16);
         grid.for_each_cell_within(&grid.coordinates(&xi), reach, |cell, shift| {
@@ -76,14 +90,25 @@ fn cell_area(
                 if j == i && shift == [0.0; 2] {
                     continue;
                 }
-                let q = [positions[j][0] + shift[0] - xi[0], positions[j][1] + shift[1] - xi[1]];
+                let q = [
+                    positions[j][0] + shift[0] - xi[0],
+                    positions[j][1] + shift[1] - xi[1],
+                ];
                 let q2 = q[0] * q[0] + q[1] * q[1];
                 let rj = 0.5 * diameters[j];
                 // Keep 2 y·q ≤ |q|² + r_i² − r_j² (power of y to i ≤ power to j).
-                clip(&mut polygon, &mut scratch, q, 0.5 * (q2 + ri * ri - rj * rj));
+                clip(
+                    &mut polygon,
+                    &mut scratch,
+                    q,
+                    0.5 * (q2 + ri * ri - rj * rj),
+                );
             }
         });
-        let rho2 = polygon.iter().map(|v| v[0] * v[0] + v[1] * v[1]).fold(0.0f64, f64::max);
+        let rho2 = polygon
+            .iter()
+            .map(|v| v[0] * v[0] + v[1] * v[1])
+            .fold(0.0f64, f64::max);
         let rho = rho2.sqrt();
         // A disc at distance D ≥ ρ + sqrt(ρ² + r_max²) has a larger power than x_i at every
         // point within ρ, so it cannot cut the cell: the cell is final when that bound is
