@@ -11,6 +11,7 @@ fn case(overrides: &[&str]) -> InfiltrationCase {
     let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
     match case::load(&source, &overrides).unwrap() {
         Case::Infiltration(c) => c,
+        _ => unreachable!("an infiltration case"),
     }
 }
 

@@ -143,7 +143,9 @@ fn malformed_and_missing_input_is_refused() {
 #[test]
 fn overrides_apply_and_are_validated() {
     let case = load(BASE, &["column.phi0=0.55", "numerics.scheme=implicit"]).unwrap();
-    let case::Case::Infiltration(c) = case;
+    let case::Case::Infiltration(c) = case else {
+        panic!("an infiltration case");
+    };
     assert_eq!(c.column.phi0, 0.55);
     let m = load(BASE, &["column.phi0=0.7"]).unwrap_err().to_string();
     assert_eq!(

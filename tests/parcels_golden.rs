@@ -73,7 +73,7 @@ fn seeded_32_parcel_forces_after_200_steps() {
 }
 
 /// Σ_i |F_x| + |F_y| [N] over the 32 parcels.
-const GOLDEN_TOTAL: f64 = 4.868642361295520e3;
+const GOLDEN_TOTAL: f64 = 4.86864236129552e3;
 /// Forces [N] on parcels 0, 7, 13 and 31.
 const GOLDEN_SAMPLE: [[f64; 2]; 4] = [
     [-110.04766583560217, -46.83361186341199],

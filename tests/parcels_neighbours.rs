@@ -30,10 +30,8 @@ fn brute_force<const D: usize>(
     let mut pairs = BTreeSet::new();
     for i in 0..parcels.len() {
         for j in i + 1..parcels.len() {
-            let mut s = [0.0; D];
-            for k in 0..D {
-                s[k] = parcels.position[i][k] - parcels.position[j][k];
-            }
+            let mut s: [f64; D] =
+                std::array::from_fn(|k| parcels.position[i][k] - parcels.position[j][k]);
             domain.minimum_image(&mut s);
             let reach = 0.5 * (parcels.diameter[i] + parcels.diameter[j]) + skin;
             if s.iter().map(|c| c * c).sum::<f64>() < reach * reach {

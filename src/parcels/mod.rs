@@ -4,6 +4,10 @@
 //! and vectors are `[f64; D]`. The solver stands alone (`model = "dem"`); CMP-PIC drives
 //! it through [`ExternalAcceleration`], one acceleration per parcel per step.
 
+// Vector components are written `for k in 0..D { a[k] = … b[k] … }` across several
+// arrays at once, the way the equations read; iterator zips over three arrays would not.
+#![allow(clippy::needless_range_loop)]
+
 pub mod boundary;
 pub mod cell_list;
 pub mod contact;

@@ -36,6 +36,13 @@ struct Prepared<const D: usize> {
     packing: Option<(f64, u64, f64)>,
 }
 
+/// The parcels and box a case starts from (its packing with the initial velocities, or
+/// the collision set-up), for benchmarks and callers that drive the stepper themselves.
+pub fn initial_state<const D: usize>(case: &DemCase) -> Result<(Parcels<D>, Domain<D>)> {
+    let prepared = prepare::<D>(case)?;
+    Ok((prepared.parcels, prepared.domain))
+}
+
 /// Runs the case and writes its outputs into `ctx.out_dir`.
 pub fn run(case: &DemCase, ctx: &RunContext) -> Result<RunReport> {
     match case.column.dimension {

@@ -207,7 +207,7 @@ impl<const D: usize> Simulation<D> {
         external.add(&self.parcels, self.time, &mut acceleration);
         self.parcels.acceleration = acceleration;
         self.forces_current = true;
-        if !(self.max_overlap_rel <= UNSTABLE_OVERLAP_REL) {
+        if self.max_overlap_rel.is_nan() || self.max_overlap_rel > UNSTABLE_OVERLAP_REL {
             return Err(Instability {
                 time: self.time,
                 location: self.worst_overlap_location(),
@@ -252,7 +252,7 @@ impl<const D: usize> Simulation<D> {
             let distance = s.iter().map(|c| c * c).sum::<f64>().sqrt();
             let (di, dj) = (self.parcels.diameter[i], self.parcels.diameter[j]);
             let rel = (0.5 * (di + dj) - distance) / di.min(dj);
-            if !(rel <= worst.0) {
+            if rel.is_nan() || rel > worst.0 {
                 worst = (rel, i);
             }
         }
