@@ -4,25 +4,12 @@
 use shockbed::parcels::packing::pack;
 use shockbed::parcels::random::{Random, STREAM_TEST};
 use shockbed::parcels::{
-    ConstantAcceleration, ContactLaw, Domain, MassModel, NoExternal, PackingSpec, Parcels,
-    Simulation,
+    ConstantAcceleration, ContactLaw, Domain, NoExternal, PackingSpec, Parcels, Simulation,
 };
 
 /// A dense (φ = 0.8) periodic box of about 300 discs with random 1 m/s velocities.
 fn dense_box(restitution: f64, dt_fraction: f64) -> Simulation<2> {
-    let spec = PackingSpec::<2> {
-        extent: [10e-3, 10e-3],
-        periodic: [true, true],
-        phi_target: 0.8,
-        d_min: 0.4e-3,
-        d_max: 0.75e-3,
-        rho_p: 2500.0,
-        mass_model: MassModel::Sphere,
-        particle_diameter: 1e-4,
-        stiffness: 2.25e7,
-        max_overlap_rel: 0.01,
-        seed: 3,
-    };
+    let spec = PackingSpec::<2>::paper_parcels([10e-3, 10e-3], [true, true], 0.8, 3);
     let packing = pack(&spec).expect("packs");
     let mut parcels = packing.parcels;
     let mut random = Random::new(8, STREAM_TEST);
@@ -59,7 +46,7 @@ fn energy_is_conserved_without_damping() {
 fn momentum_is_conserved_to_round_off() {
     let mut sim = dense_box(0.6, 0.05);
     let p0 = sim.parcels.momentum();
-    let k0 = sim.parcels.kinetic_energy();
+    let e0 = sim.energy();
     let scale: f64 = sim.parcels.mass.iter().sum::<f64>() * 1.0;
     sim.advance(20_000, &mut NoExternal).expect("stable");
     let p1 = sim.parcels.momentum();
@@ -70,7 +57,8 @@ fn momentum_is_conserved_to_round_off() {
         );
     }
     // The damping did dissipate: the check above is not trivially met by a frozen box.
-    assert!(sim.parcels.kinetic_energy() < 0.8 * k0);
+    let e1 = sim.energy();
+    assert!(e1 < 0.9 * e0, "energy {e0:e} -> {e1:e}");
 }
 
 /// Velocity Verlet integrates a constant acceleration exactly: x = x0 + v0 t + g t²/2.

@@ -5,8 +5,7 @@
 use shockbed::parcels::packing::pack;
 use shockbed::parcels::random::{Random, STREAM_TEST};
 use shockbed::parcels::{
-    CellGrid, ContactLaw, Domain, MassModel, NeighbourList, NoExternal, PackingSpec, Parcels,
-    Simulation,
+    CellGrid, ContactLaw, Domain, NeighbourList, NoExternal, PackingSpec, Parcels, Simulation,
 };
 use std::collections::BTreeSet;
 
@@ -85,19 +84,7 @@ fn same_numbers_on_one_and_two_threads() {
             .build()
             .expect("pool");
         pool.install(|| {
-            let spec = PackingSpec::<2> {
-                extent: [60e-3, 20e-3],
-                periodic: [false, true],
-                phi_target: 0.8,
-                d_min: 0.4e-3,
-                d_max: 0.75e-3,
-                rho_p: 2500.0,
-                mass_model: MassModel::Sphere,
-                particle_diameter: 1e-4,
-                stiffness: 2.25e7,
-                max_overlap_rel: 0.01,
-                seed: 11,
-            };
+            let spec = PackingSpec::<2>::paper_parcels([60e-3, 20e-3], [false, true], 0.8, 11);
             let packing = pack(&spec).expect("packs");
             assert!(packing.parcels.len() > 3 * 1024, "several chunks");
             let mut parcels = packing.parcels;

@@ -4,24 +4,12 @@
 use shockbed::parcels::packing::pack;
 use shockbed::parcels::profile::Profile;
 use shockbed::parcels::verlet::smallest_contact_time;
-use shockbed::parcels::{ContactLaw, MassModel, NoExternal, PackingSpec, Simulation};
+use shockbed::parcels::{ContactLaw, NoExternal, PackingSpec, Simulation};
 
 #[test]
 fn compaction_front_speed_obeys_solid_mass_conservation() {
     let (length, span, piston) = (40e-3, 16e-3, 10.0);
-    let spec = PackingSpec::<2> {
-        extent: [length, span],
-        periodic: [false, true],
-        phi_target: 0.7158,
-        d_min: 0.4e-3,
-        d_max: 0.75e-3,
-        rho_p: 2500.0,
-        mass_model: MassModel::Sphere,
-        particle_diameter: 1e-4,
-        stiffness: 2.25e7,
-        max_overlap_rel: 0.01,
-        seed: 21,
-    };
+    let spec = PackingSpec::<2>::paper_parcels([length, span], [false, true], 0.7158, 21);
     let packing = pack(&spec).expect("packs");
     // φ0: the packing's solid measure per column area.
     let packing_phi = packing.phi_achieved;

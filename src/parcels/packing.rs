@@ -12,19 +12,21 @@ use super::verlet::{ExternalAcceleration, Instability, Simulation, smallest_cont
 
 /// Solid fraction at which the random placement starts (2D area / 3D volume fraction):
 /// well below random sequential adsorption's jamming (0.547 / 0.38).
-const START_FRACTION: [f64; 3] = [0.5, 0.35, 0.25];
+const START_FRACTION: [f64; 3] = [0.5, 0.42, 0.25];
 /// Restitution of the relaxation contacts (strongly damped).
 const RELAX_RESTITUTION: f64 = 0.3;
 /// Relaxation step as a fraction of the smallest contact time.
 const RELAX_DT_FRACTION: f64 = 0.05;
 /// Diameter growth per step, relative to the final diameter.
 const GROWTH_PER_STEP: f64 = 2e-4;
+/// Steps between growth decisions (the growth is applied in one go).
+const STEPS_PER_GROWTH: u64 = 5;
 /// Growth pauses while the largest overlap exceeds this fraction of the tolerance.
 const GROWTH_GATE: f64 = 0.8;
 /// Steps allowed per unit of growth before the target is declared out of reach.
 const MAX_STEPS_FACTOR: f64 = 40.0;
 /// Once full size, relaxation continues up to this many steps while the largest overlap
-/// is above a quarter of the tolerance.
+/// is above half the tolerance.
 const FINAL_RELAX_STEPS: u64 = 2000;
 
 /// What to pack: a box, a target fraction and the diameter distribution.
@@ -52,6 +54,31 @@ pub struct PackingSpec<const D: usize> {
     pub max_overlap_rel: f64,
     /// Seed of the diameters and positions.
     pub seed: u64,
+}
+
+impl<const D: usize> PackingSpec<D> {
+    /// The paper's parcels (SPEC §3.2): glass spheres of diameters uniform in
+    /// [400, 750] µm, ρ_p = 2500 kg/m³, d_p = 100 µm, k_n = 2.25e7 N/m, overlaps ≤ 1 %.
+    pub fn paper_parcels(
+        extent: [f64; D],
+        periodic: [bool; D],
+        phi_target: f64,
+        seed: u64,
+    ) -> Self {
+        Self {
+            extent,
+            periodic,
+            phi_target,
+            d_min: 400e-6,
+            d_max: 750e-6,
+            rho_p: 2500.0,
+            mass_model: MassModel::Sphere,
+            particle_diameter: 100e-6,
+            stiffness: 2.25e7,
+            max_overlap_rel: 0.01,
+            seed,
+        }
+    }
 }
 
 /// A finished packing, at rest.
@@ -262,18 +289,18 @@ pub fn pack<const D: usize>(spec: &PackingSpec<D>) -> Result<Packing<D>, Packing
     let mut full_size_at = None;
     loop {
         simulation
-            .advance(1, &mut damping)
+            .advance(STEPS_PER_GROWTH, &mut damping)
             .map_err(PackingError::Unstable)?;
         if scale < 1.0 {
             if simulation.max_overlap_rel < GROWTH_GATE * tolerance {
-                let next = (scale + GROWTH_PER_STEP).min(1.0);
+                let next = (scale + STEPS_PER_GROWTH as f64 * GROWTH_PER_STEP).min(1.0);
                 set_scale(&mut simulation, &diameters, next);
                 simulation.note_gap_change(spec.d_max * (next - scale));
                 scale = next;
             }
         } else {
             let since = *full_size_at.get_or_insert(simulation.steps);
-            let relaxed = simulation.max_overlap_rel <= 0.25 * tolerance;
+            let relaxed = simulation.max_overlap_rel <= 0.5 * tolerance;
             if relaxed
                 || (simulation.steps - since >= FINAL_RELAX_STEPS
                     && simulation.max_overlap_rel <= tolerance)

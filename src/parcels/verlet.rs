@@ -121,10 +121,11 @@ impl<const D: usize> Simulation<D> {
     }
 
     /// Records that pair gaps may have shrunk by `gap` [m] other than by motion (parcels
-    /// grown by the packing generator), so that the list is rebuilt in time.
+    /// grown by the packing generator), so that the list is rebuilt in time. The
+    /// accelerations are not re-evaluated: the next step's first half kick uses those of
+    /// the old diameters (enough for a relaxation, and it saves a force evaluation).
     pub fn note_gap_change(&mut self, gap: f64) {
         self.travelled += gap;
-        self.forces_current = false;
     }
 
     /// Rebuilds the neighbour list now (after the caller changed positions or diameters).
