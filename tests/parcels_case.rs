@@ -168,6 +168,33 @@ fn outputs_of_a_short_run() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// The same case in 3D: spheres in a 5 mm box pack to φ0 with small overlaps.
+#[test]
+fn three_dimensional_packing() {
+    let (dir, s) = run_builtin(
+        "dem/pack-C-1.56-0.5",
+        &[
+            "column.dimension=3",
+            "column.length=5e-3",
+            "column.span=[5e-3, 5e-3]",
+            "output.plots=false",
+            "output.vtk=false",
+        ],
+        "three-d",
+    );
+    assert_eq!(s["dimension"].as_u64(), Some(3));
+    assert!(
+        (s["phi_achieved"].as_f64().expect("phi") - 0.5).abs() <= 0.005,
+        "{s}"
+    );
+    assert!(
+        s["max_overlap_rel"].as_f64().expect("overlap") <= 0.01,
+        "{s}"
+    );
+    assert!(s["parcels"].as_u64().expect("n") > 400);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 fn load_error(overrides: &[&str]) -> CaseError {
     let source = builtin::find("dem/pack-C-1.56-0.5")
         .expect("built-in")
