@@ -8,9 +8,9 @@ pub struct Wall {
     pub axis: usize,
     /// +1 when the parcels are on the high side of the wall, −1 on the low side.
     pub normal_sign: f64,
-    /// Wall coordinate along `axis` [m].
+    /// Wall coordinate along `axis` (m).
     pub position: f64,
-    /// Wall velocity along `axis` [m/s] (a piston); the wall moves with it each step.
+    /// Wall velocity along `axis` (m/s) (a piston); the wall moves with it each step.
     pub velocity: f64,
 }
 
@@ -25,9 +25,9 @@ impl Wall {
 /// An axis-aligned box [low, high]; each axis either periodic or closed by walls.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Domain<const D: usize> {
-    /// Lower corner [m].
+    /// Lower corner (m).
     pub low: [f64; D],
-    /// Upper corner [m].
+    /// Upper corner (m).
     pub high: [f64; D],
     /// Periodic axes.
     pub periodic: [bool; D],
@@ -64,7 +64,7 @@ impl<const D: usize> Domain<D> {
         }
     }
 
-    /// Box length along `axis` [m].
+    /// Box length along `axis` (m).
     #[inline(always)]
     pub fn length(&self, axis: usize) -> f64 {
         self.high[axis] - self.low[axis]

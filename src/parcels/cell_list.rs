@@ -22,7 +22,7 @@ pub struct CellGrid<const D: usize> {
 }
 
 impl<const D: usize> CellGrid<D> {
-    /// Grid over `domain` with cells no narrower than `min_size` [m] (at least one cell per
+    /// Grid over `domain` with cells no narrower than `min_size` (m) (at least one cell per
     /// axis), widened where needed so that there are at most `max_cells` (a sparse box
     /// must not cost memory in proportion to its volume).
     pub fn new(domain: &Domain<D>, min_size: f64, max_cells: usize) -> Self {
@@ -66,7 +66,7 @@ impl<const D: usize> CellGrid<D> {
         self.len() == 0
     }
 
-    /// Cell width along each axis [m].
+    /// Cell width along each axis (m).
     pub fn size(&self) -> [f64; D] {
         self.size
     }
@@ -93,7 +93,7 @@ impl<const D: usize> CellGrid<D> {
     }
 
     /// Calls `f(cell, shift)` for every cell within `reach` cells of `centre` along each
-    /// axis; `shift` is the periodic image offset [m] to add to that cell's positions.
+    /// axis; `shift` is the periodic image offset (m) to add to that cell's positions.
     /// Each (cell, image) pair appears once, also when the grid has fewer than 2·reach + 1
     /// cells along a periodic axis.
     pub fn for_each_cell_within(
@@ -128,7 +128,7 @@ impl<const D: usize> CellGrid<D> {
     }
 
     /// Counting sort of positions by cell: returns `start` (cell c holds sorted entries
-    /// start[c]..start[c+1]) and `order` (sorted entry k is position `order[k]`).
+    /// `start[c]..start[c+1]`) and `order` (sorted entry k is position `order[k]`).
     /// Stable: within a cell, parcels keep their storage order.
     pub fn sort(&self, positions: &[[f64; D]]) -> (Vec<u32>, Vec<u32>) {
         let cell: Vec<u32> = positions
@@ -157,7 +157,7 @@ impl<const D: usize> CellGrid<D> {
 /// `index[start[i]..start[i+1]]`, all j with |x_i − x_j| < (d_i + d_j)/2 + skin at build.
 #[derive(Clone, Debug, Default)]
 pub struct NeighbourList {
-    /// Extra reach beyond contact [m].
+    /// Extra reach beyond contact (m).
     pub skin: f64,
     /// Offsets into `index`, one more than parcels.
     pub start: Vec<u32>,

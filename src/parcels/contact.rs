@@ -7,7 +7,7 @@ use std::f64::consts::PI;
 /// rebounds with restitution e_p exactly (no tension clipping).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ContactLaw {
-    /// Normal stiffness k_n [N/m].
+    /// Normal stiffness k_n (N/m).
     pub stiffness: f64,
     /// Coefficient of restitution e_p, in (0, 1].
     pub restitution: f64,
@@ -18,7 +18,7 @@ pub struct ContactLaw {
 }
 
 impl ContactLaw {
-    /// Law with stiffness `k_n` [N/m] and restitution `e_p` (validated by the case).
+    /// Law with stiffness `k_n` (N/m) and restitution `e_p` (validated by the case).
     pub fn new(stiffness: f64, restitution: f64) -> Self {
         let ln_e = restitution.ln();
         let time_factor = (PI * PI + ln_e * ln_e).sqrt();
@@ -30,19 +30,19 @@ impl ContactLaw {
         }
     }
 
-    /// Eq. 11 (corrected): damping coefficient γ_n [kg/s] for reduced mass m*.
+    /// Eq. 11 (corrected): damping coefficient γ_n (kg/s) for reduced mass m*.
     #[inline(always)]
     pub fn damping(&self, reduced_mass: f64) -> f64 {
         self.damping_factor * (reduced_mass * self.stiffness).sqrt()
     }
 
-    /// Contact duration t_c = sqrt(m*/k_n) sqrt(π² + ln² e_p) [s].
+    /// Contact duration t_c = sqrt(m*/k_n) sqrt(π² + ln² e_p) (s).
     pub fn contact_time(&self, reduced_mass: f64) -> f64 {
         self.time_factor * (reduced_mass / self.stiffness).sqrt()
     }
 
     /// Eq. 9-10: magnitude along n_ij of the force on parcel i, k_n δ − γ_n u_n, for
-    /// overlap δ > 0 [m] and normal relative velocity u_n = (u_i − u_j)·n_ij [m/s]
+    /// overlap δ > 0 (m) and normal relative velocity u_n = (u_i − u_j)·n_ij (m/s)
     /// (negative when approaching).
     #[inline(always)]
     pub fn normal_force(&self, overlap: f64, normal_velocity: f64, reduced_mass: f64) -> f64 {

@@ -15,13 +15,22 @@ pub fn pair_damping<const D: usize>(
     neighbours: &NeighbourList,
     law: &ContactLaw,
 ) -> Vec<f64> {
-    let mut damping = Vec::with_capacity(neighbours.index.len());
-    for i in 0..parcels.len() {
-        for &j in neighbours.of(i) {
-            damping.push(law.damping(reduced_mass(parcels.mass[i], parcels.mass[j as usize])));
-        }
-    }
-    damping
+    let mass = &parcels.mass;
+    let chunks: Vec<Vec<f64>> = (0..parcels.len())
+        .into_par_iter()
+        .step_by(CHUNK)
+        .map(|first| {
+            let last = (first + CHUNK).min(mass.len());
+            let mut damping = Vec::new();
+            for i in first..last {
+                for &j in neighbours.of(i) {
+                    damping.push(law.damping(reduced_mass(mass[i], mass[j as usize])));
+                }
+            }
+            damping
+        })
+        .collect();
+    chunks.concat()
 }
 
 /// The periodic lengths as plain values, so the hot loop keeps them in registers.
@@ -203,7 +212,7 @@ impl<const D: usize> Kernel<'_, D> {
     }
 }
 
-/// Elastic energy Σ k_n δ²/2 over overlapping pairs and wall contacts [J].
+/// Elastic energy Σ k_n δ²/2 over overlapping pairs and wall contacts (J).
 pub fn elastic_energy<const D: usize>(
     parcels: &Parcels<D>,
     neighbours: &NeighbourList,

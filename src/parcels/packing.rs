@@ -32,23 +32,23 @@ const FINAL_RELAX_STEPS: u64 = 2000;
 /// What to pack: a box, a target fraction and the diameter distribution.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PackingSpec<const D: usize> {
-    /// Box extent [m] from the origin (x is the column length).
+    /// Box extent (m) from the origin (x is the column length).
     pub extent: [f64; D],
     /// Periodic axes; the others are closed by walls.
     pub periodic: [bool; D],
     /// Target solid fraction in the run's geometry (2D area fraction in 2D).
     pub phi_target: f64,
-    /// Smallest parcel diameter [m].
+    /// Smallest parcel diameter (m).
     pub d_min: f64,
-    /// Largest parcel diameter [m].
+    /// Largest parcel diameter (m).
     pub d_max: f64,
-    /// Material density ρ_p [kg/m³].
+    /// Material density ρ_p (kg/m³).
     pub rho_p: f64,
     /// Mass from diameter.
     pub mass_model: MassModel,
-    /// Real particle diameter d_p [m], carried for drag.
+    /// Real particle diameter d_p (m), carried for drag.
     pub particle_diameter: f64,
-    /// Contact stiffness k_n [N/m] used for the relaxation.
+    /// Contact stiffness k_n (N/m) used for the relaxation.
     pub stiffness: f64,
     /// Largest accepted overlap relative to the smaller diameter of a pair.
     pub max_overlap_rel: f64,

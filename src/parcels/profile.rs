@@ -7,16 +7,16 @@ use super::store::{Parcels, contact_measure};
 /// measure is exactly the total solid measure: the profile conserves mass).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Profile {
-    /// Bin centres [m].
+    /// Bin centres (m).
     pub x: Vec<f64>,
     /// Solid fraction: Σ contact measure of parcels centred in the bin / bin measure.
     pub phi: Vec<f64>,
-    /// Mass-weighted mean x-velocity of those parcels [m/s] (0 in an empty bin).
+    /// Mass-weighted mean x-velocity of those parcels (m/s) (0 in an empty bin).
     pub velocity: Vec<f64>,
 }
 
 impl Profile {
-    /// Profile over [domain.low[0], domain.high[0]] with bins about `bin_width` wide.
+    /// Profile over `[domain.low[0], domain.high[0]]` with bins about `bin_width` wide.
     pub fn along_x<const D: usize>(
         parcels: &Parcels<D>,
         domain: &Domain<D>,

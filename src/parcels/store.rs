@@ -9,13 +9,13 @@ pub enum MassModel {
     Sphere,
     /// ρ_p π d²/4 · h: a disc of thickness h (2D only).
     Disc {
-        /// Disc thickness h [m].
+        /// Disc thickness h (m).
         thickness: f64,
     },
 }
 
 impl MassModel {
-    /// Mass [kg] of a parcel of diameter `d` [m] and material density `rho_p` [kg/m³].
+    /// Mass (kg) of a parcel of diameter `d` (m) and material density `rho_p` (kg/m³).
     pub fn mass(self, d: f64, rho_p: f64) -> f64 {
         match self {
             Self::Sphere => rho_p * PI * d * d * d / 6.0,
@@ -40,17 +40,17 @@ pub fn contact_measure<const D: usize>(d: f64) -> f64 {
 pub struct Parcels<const D: usize> {
     /// Identity, 0..N in creation order.
     pub id: Vec<u32>,
-    /// Position x_i [m].
+    /// Position x_i (m).
     pub position: Vec<[f64; D]>,
-    /// Velocity u_i [m/s].
+    /// Velocity u_i (m/s).
     pub velocity: Vec<[f64; D]>,
-    /// Acceleration of the last force evaluation [m/s²] (contacts, walls and external).
+    /// Acceleration of the last force evaluation (m/s²) (contacts, walls and external).
     pub acceleration: Vec<[f64; D]>,
-    /// Parcel diameter d_i [m], used by contacts and volume fractions.
+    /// Parcel diameter d_i (m), used by contacts and volume fractions.
     pub diameter: Vec<f64>,
-    /// Parcel mass m_i [kg].
+    /// Parcel mass m_i (kg).
     pub mass: Vec<f64>,
-    /// Real particle diameter d_p [m], used by drag.
+    /// Real particle diameter d_p (m), used by drag.
     pub particle_diameter: Vec<f64>,
 }
 
@@ -120,7 +120,7 @@ impl<const D: usize> Parcels<D> {
         index
     }
 
-    /// Total kinetic energy Σ m |u|²/2 [J], summed in storage order.
+    /// Total kinetic energy Σ m |u|²/2 (J), summed in storage order.
     pub fn kinetic_energy(&self) -> f64 {
         self.mass
             .iter()
@@ -129,7 +129,7 @@ impl<const D: usize> Parcels<D> {
             .sum()
     }
 
-    /// Total momentum Σ m u [kg m/s].
+    /// Total momentum Σ m u (kg m/s).
     pub fn momentum(&self) -> [f64; D] {
         let mut p = [0.0; D];
         for (m, v) in self.mass.iter().zip(&self.velocity) {

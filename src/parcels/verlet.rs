@@ -15,7 +15,7 @@ pub const UNSTABLE_OVERLAP_REL: f64 = 0.5;
 
 /// Accelerations that are not contacts (drag and −∇P/ρ_p from CMP-PIC, gravity).
 pub trait ExternalAcceleration<const D: usize> {
-    /// Adds each parcel's external acceleration [m/s²] to `acceleration` (storage order),
+    /// Adds each parcel's external acceleration (m/s²) to `acceleration` (storage order),
     /// given the parcels at the new positions with their half-step velocities, at `time`
     /// (`parcels.acceleration` is empty during the call: use the argument).
     fn add(&mut self, parcels: &Parcels<D>, time: f64, acceleration: &mut [[f64; D]]);
@@ -44,9 +44,9 @@ impl<const D: usize> ExternalAcceleration<D> for ConstantAcceleration<D> {
 /// A run that went non-physical: when, where and why.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Instability {
-    /// Time of the failed step [s].
+    /// Time of the failed step (s).
     pub time: f64,
-    /// Position of the offending parcel (or the worst overlap) [m].
+    /// Position of the offending parcel (or the worst overlap) (m).
     pub location: Vec<f64>,
     /// What went wrong.
     pub detail: String,
@@ -61,9 +61,9 @@ pub struct Simulation<const D: usize> {
     pub domain: Domain<D>,
     /// Normal contact law.
     pub law: ContactLaw,
-    /// Time step Δt_DEM [s].
+    /// Time step Δt_DEM (s).
     pub dt: f64,
-    /// Simulated time [s].
+    /// Simulated time (s).
     pub time: f64,
     /// Steps taken.
     pub steps: u64,
@@ -75,7 +75,7 @@ pub struct Simulation<const D: usize> {
     neighbours: NeighbourList,
     /// γ_n of each neighbour-list entry.
     damping: Vec<f64>,
-    /// Upper bound on how much any pair distance has shrunk since the last build [m].
+    /// Upper bound on how much any pair distance has shrunk since the last build (m).
     travelled: f64,
     forces_current: bool,
 }
@@ -120,7 +120,7 @@ impl<const D: usize> Simulation<D> {
         &self.grid
     }
 
-    /// Records that pair gaps may have shrunk by `gap` [m] other than by motion (parcels
+    /// Records that pair gaps may have shrunk by `gap` (m) other than by motion (parcels
     /// grown by the packing generator), so that the list is rebuilt in time. The
     /// accelerations are not re-evaluated: the next step's first half kick uses those of
     /// the old diameters (enough for a relaxation, and it saves a force evaluation).
@@ -142,13 +142,13 @@ impl<const D: usize> Simulation<D> {
         self.forces_current = false;
     }
 
-    /// Kinetic plus elastic energy [J].
+    /// Kinetic plus elastic energy (J).
     pub fn energy(&self) -> f64 {
         self.parcels.kinetic_energy()
             + elastic_energy(&self.parcels, &self.neighbours, &self.law, &self.domain)
     }
 
-    /// Contact time of the lightest contact present, t_c(m*_min) [s].
+    /// Contact time of the lightest contact present, t_c(m*_min) (s).
     pub fn smallest_contact_time(&self) -> f64 {
         smallest_contact_time(&self.parcels.mass, &self.law)
     }

@@ -13,7 +13,7 @@ use std::f64::consts::PI;
 use super::boundary::Domain;
 use super::cell_list::{CHUNK, CellGrid};
 
-/// Laguerre cell area of each disc [m²], in input order. Points x belong to the disc with
+/// Laguerre cell area of each disc (m²), in input order. Points x belong to the disc with
 /// the smallest power |x − x_i|² − r_i². The areas sum to the box area.
 pub fn laguerre_areas(positions: &[[f64; 2]], diameters: &[f64], domain: &Domain<2>) -> Vec<f64> {
     let r_max = 0.5 * diameters.iter().fold(0.0f64, |a, &d| a.max(d));
