@@ -296,3 +296,35 @@ fn exit_code_two_on_bad_input_and_unreachable_packing() {
         "{stderr}"
     );
 }
+
+/// A collision driven far too hard (5 km/s: the overlap passes half a diameter within a
+/// few steps) stops with when, where and why, exit code 1, and keeps the output written
+/// before (the t = 0 rows), with no non-finite number in it.
+#[test]
+fn an_unstable_run_stops_and_keeps_the_last_good_output() {
+    let dir = out_dir("unstable");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_shockbed"))
+        .args([
+            "run",
+            "--case",
+            "validation/dem-binary-collision",
+            "--quiet",
+            "--set",
+            "initial.speed=5000",
+            "--out",
+        ])
+        .arg(&dir)
+        .output()
+        .expect("runs");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("unstable at t =") && stderr.contains("near x = ("),
+        "{stderr}"
+    );
+    let rows = parcel_rows(&dir);
+    assert_eq!(rows.len(), 3);
+    assert!(rows.iter().all(|r| r.0 == 0.0));
+    assert!(dir.join("vtk/series.pvd").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}
