@@ -76,6 +76,27 @@ fn collision_case_restitution_from_parcels_csv() {
     }
 }
 
+/// `parcels.mass_model = "disc"` changes the masses (and so t_c and Δt), not the law.
+#[test]
+fn disc_masses_collide_with_the_same_restitution() {
+    let (dir, sphere) = run_builtin("validation/dem-binary-collision", &[], "sphere");
+    let _ = std::fs::remove_dir_all(&dir);
+    let (dir, disc) = run_builtin(
+        "validation/dem-binary-collision",
+        &["parcels.mass_model=\"disc\"", "parcels.disc_thickness=1e-4"],
+        "disc",
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+    // Disc of 0.4 mm, 0.1 mm thick: 2500 π (0.4e-3)²/4 · 1e-4 kg; t_c of two of them.
+    let m = 2500.0 * std::f64::consts::PI * 0.16e-6 / 4.0 * 1e-4;
+    let t_c =
+        (m / 2.0 / 2.25e7).sqrt() * (std::f64::consts::PI.powi(2) + 0.6f64.ln().powi(2)).sqrt();
+    assert!((disc["contact_time_min"].as_f64().expect("t_c") - t_c).abs() < 1e-12 * t_c);
+    assert!(disc["contact_time_min"].as_f64() < sphere["contact_time_min"].as_f64());
+    let e = disc["restitution_measured"]["pair"].as_f64().expect("pair");
+    assert!((e - 0.6).abs() < 0.025, "{e}");
+}
+
 /// Every `dem/pack-*` case (Table 1's φ0 up to 0.6: 0.625 and 0.65 lie above the jamming
 /// fraction of frictionless discs in 2D and are refused), on a 30 mm stretch of its column (the full 0.5 m ones are
 /// timed in docs/performance.md), reaches its 2D target within 0.005 with overlaps ≤ 1 %;
