@@ -86,7 +86,10 @@ fn same_numbers_on_one_and_two_threads() {
         pool.install(|| {
             let spec = PackingSpec::<2>::paper_parcels([60e-3, 20e-3], [false, true], 0.8, 11);
             let packing = pack(&spec).expect("packs");
-            assert!(packing.parcels.len() > 3 * 1024, "several chunks");
+            assert!(
+                packing.parcels.len() > 3 * shockbed::parcels::cell_list::CHUNK,
+                "several chunks"
+            );
             let mut parcels = packing.parcels;
             let mut random = Random::new(5, STREAM_TEST);
             for v in parcels.velocity.iter_mut() {

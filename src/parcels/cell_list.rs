@@ -8,7 +8,7 @@ use super::store::Parcels;
 
 /// Parcels per task of the parallel loops: fixed, so the work split (and every result)
 /// is the same whatever the thread count.
-pub const CHUNK: usize = 1024;
+pub const CHUNK: usize = 512;
 
 /// A regular grid of cells over the domain, each at least `min_size` wide.
 #[derive(Clone, Debug)]
