@@ -227,7 +227,12 @@ fn snapshot<const D: usize>(
         domain.wrap(x);
     }
     let diameter: Vec<f64> = order.iter().map(|&k| p.diameter[k as usize]).collect();
-    let profile = Profile::along_x(p, domain, case.output.profile_dx);
+    // Between neighbour rebuilds parcels may sit up to a skin outside a periodic box.
+    let mut wrapped = p.clone();
+    for x in wrapped.position.iter_mut() {
+        domain.wrap(x);
+    }
+    let profile = Profile::along_x(&wrapped, domain, case.output.profile_dx);
     let phi_local = local_fraction(&position, &diameter, domain, &profile);
     let point =
         |x: &[f64; D]| -> [f64; 3] { std::array::from_fn(|k| if k < D { x[k] } else { 0.0 }) };
