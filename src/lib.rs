@@ -10,6 +10,7 @@ pub mod error;
 pub mod gas;
 pub mod infiltration;
 pub mod output;
+pub mod parcels;
 pub mod run;
 pub mod sweep;
 pub mod theory;

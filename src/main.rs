@@ -275,7 +275,7 @@ fn theory_rows(
         }
         let case::Case::Infiltration(c) = case::load(&source_of(&name)?, &[])? else {
             return Err(CaseError::Argument(format!(
-                "theory --case {name}: needs an infiltration case (shock, column)"
+                "theory --case {name}: not an infiltration case"
             ))
             .into());
         };

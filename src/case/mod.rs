@@ -7,6 +7,7 @@
 
 pub mod builtin;
 pub mod common;
+pub mod dem;
 pub mod gas;
 pub mod infiltration;
 mod locate;
@@ -18,6 +19,7 @@ use std::path::{Path, PathBuf};
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 
+pub use dem::DemCase;
 pub use gas::GasCase;
 pub use infiltration::InfiltrationCase;
 
@@ -29,6 +31,7 @@ pub const MODELS: &[&str] = &["infiltration", "gas", "dem", "cmp-pic"];
 pub enum Case {
     Infiltration(InfiltrationCase),
     Gas(GasCase),
+    Dem(DemCase),
 }
 
 impl Case {
@@ -37,6 +40,7 @@ impl Case {
         match self {
             Case::Infiltration(c) => &c.name,
             Case::Gas(c) => &c.name,
+            Case::Dem(c) => &c.name,
         }
     }
 
@@ -45,6 +49,7 @@ impl Case {
         match self {
             Case::Infiltration(_) => "infiltration",
             Case::Gas(_) => "gas",
+            Case::Dem(_) => "dem",
         }
     }
 
@@ -53,6 +58,7 @@ impl Case {
         match self {
             Case::Infiltration(c) => to_toml(c),
             Case::Gas(c) => to_toml(c),
+            Case::Dem(c) => to_toml(c),
         }
     }
 }
@@ -208,6 +214,7 @@ pub fn load(source: &Source, overrides: &[String]) -> Result<Case, CaseError> {
     match model.as_str() {
         "infiltration" => Ok(Case::Infiltration(parse_model(source, table, &overridden)?)),
         "gas" => Ok(Case::Gas(parse_model(source, table, &overridden)?)),
+        "dem" => Ok(Case::Dem(parse_model(source, table, &overridden)?)),
         other => {
             let allowed = match nearest(other, MODELS.iter().copied()) {
                 Some(n) => format!("must be one of {} (did you mean `{n}`?)", MODELS.join(", ")),

@@ -7,6 +7,7 @@ pub mod plot;
 pub mod progress;
 pub mod pvd;
 pub mod vti;
+pub mod vtu;
 
 use std::path::Path;
 
