@@ -599,6 +599,12 @@ impl<const D: usize> Sweeper<D> {
     /// One sweep over all blocks into `target`; returns the outflow through the boundaries.
     fn run(&mut self, ctx: &Ctx<'_, D>, target: &mut Fields<D>, update: Update) -> Outflow {
         let target = SharedMut::new(&mut target.mass, &mut target.momentum, &mut target.energy);
+        // one scratch per worker that can run at once, allocated on the first sweep only
+        let workers = rayon::current_num_threads().min(self.blocks.len());
+        let scratches = self.pool.get_mut().unwrap_or_else(|e| e.into_inner());
+        while scratches.len() < workers {
+            scratches.push(Scratch::new(ctx.grid, self.block_len));
+        }
         let (sweep, pool, block_len) = (self.sweep, &self.pool, self.block_len);
         self.blocks
             .par_iter()

@@ -1,0 +1,98 @@
+//! The time loop does not allocate: after the first step has filled the scratch pool, further
+//! SSP-RK3 steps (1D and 2D, 1 and 2 threads) make no heap allocation.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+
+use shockbed::gas::*;
+
+/// Counts allocations while `COUNTING` is set (all threads).
+struct Counting;
+
+static COUNTING: AtomicBool = AtomicBool::new(false);
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        if COUNTING.load(Ordering::Relaxed) {
+            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        }
+        // SAFETY: forwarded unchanged to the system allocator.
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: forwarded unchanged to the system allocator.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn allocations_in_steps<const D: usize>(cells: [usize; D], threads: usize) -> usize {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    pool.install(|| {
+        let upper = std::array::from_fn(|k| cells[k] as f64 / cells[0] as f64);
+        let grid = Grid::new(cells, [0.0; D], upper);
+        let mut b = Boundaries::all(Boundary::Periodic);
+        b.low[0] = Boundary::Transmissive;
+        b.high[0] = Boundary::Reflective;
+        let porosity = Porosity::new(&grid, &b, |x| if x[0] < 0.5 { 1.0 } else { 0.6 });
+        let init = Initial::Riemann {
+            left: Slab {
+                rho: 1.0,
+                u: 0.0,
+                p: 1.0,
+            },
+            right: Slab {
+                rho: 0.125,
+                u: 0.0,
+                p: 0.1,
+            },
+            position: 0.3,
+        };
+        let numerics = Numerics {
+            reconstruction: ReconstructionKind::Weno5,
+            riemann: RiemannKind::Hll,
+            cfl: 0.5,
+        };
+        let scales = Scales {
+            rho: 1.0,
+            velocity: 1.0,
+            p: 1.0,
+        };
+        let gas = IdealGas { gamma: 1.4, r: 1.0 };
+        let mut s = Solver::new(grid, gas, numerics, b, porosity, scales, |x| {
+            init.at(x[0]).primitive()
+        })
+        .unwrap();
+        for _ in 0..3 {
+            let dt = s.stable_dt();
+            s.step(dt).unwrap();
+        }
+        ALLOCATIONS.store(0, Ordering::Relaxed);
+        COUNTING.store(true, Ordering::Relaxed);
+        for _ in 0..10 {
+            let dt = s.stable_dt();
+            s.step(dt).unwrap();
+        }
+        COUNTING.store(false, Ordering::Relaxed);
+        ALLOCATIONS.load(Ordering::Relaxed)
+    })
+}
+
+#[test]
+fn steps_do_not_allocate() {
+    // the counter sees allocations (so a zero below means something)
+    COUNTING.store(true, Ordering::Relaxed);
+    let probe = std::hint::black_box(vec![1.0f64; 16]);
+    COUNTING.store(false, Ordering::Relaxed);
+    assert!(ALLOCATIONS.load(Ordering::Relaxed) >= 1 && probe.len() == 16);
+    assert_eq!(allocations_in_steps([20_000], 1), 0, "1D, 1 thread");
+    assert_eq!(allocations_in_steps([20_000], 2), 0, "1D, 2 threads");
+    assert_eq!(allocations_in_steps([200, 150], 1), 0, "2D, 1 thread");
+    assert_eq!(allocations_in_steps([200, 150], 2), 0, "2D, 2 threads");
+}
