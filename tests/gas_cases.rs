@@ -332,3 +332,27 @@ fn an_unstable_run_stops_with_where_and_when_and_keeps_the_last_good_output() {
         .unwrap();
     assert!(last_t > 0.0 && last_t < 0.2, "{last_t}");
 }
+
+#[test]
+fn a_3d_run_writes_vtk_and_its_span_average_is_planar() {
+    let (s, out) = run(
+        "validation/sod",
+        &["grid.cells=[100, 5, 5]", "output.times=[0.1]"],
+    );
+    check_common(&s, &out);
+    assert_eq!(s["dimension"], 3);
+    assert!(num(&s, "span_variation") < 1e-14, "{s}");
+    // three records (t = 0, 0.1, 0.2), each an image of 100 × 5 × 5 cells
+    let pvd = std::fs::read_to_string(out.join("vtk/series.pvd")).unwrap();
+    assert_eq!(pvd.matches("<DataSet").count(), 3, "{pvd}");
+    let vti = std::fs::read(out.join("vtk/gas_0002.vti")).unwrap();
+    let head = String::from_utf8_lossy(&vti[..1200]);
+    assert!(
+        head.contains("WholeExtent=\"0 100 0 5 0 5\"") && head.contains("Name=\"u_z\""),
+        "{head}"
+    );
+    // as accurate as 1D on the same 100 cells (ρ: 4.96e-3 in 1D, 4.89e-3 here: the 3D CFL
+    // step is smaller)
+    let e3 = s["l1_error"]["rho"].as_f64().unwrap();
+    assert!(e3 < 1.05 * 4.96e-3, "{e3}");
+}
