@@ -2,22 +2,17 @@
 //! `parcels.csv`, the built-in packings hitting their targets, the outputs, and bad input
 //! rejected with the key named and exit code 2.
 
+mod common;
+
 use std::path::PathBuf;
 
+use common::{builtin_case, temp_dir as out_dir};
 use serde_json::Value;
 use shockbed::case::{self, CaseError, Source, builtin};
 use shockbed::run::{RunContext, run_case};
 
-fn out_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("shockbed-dem-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
-}
-
 fn run_builtin(name: &str, overrides: &[&str], tag: &str) -> (PathBuf, Value) {
-    let source = builtin::find(name).expect("built-in").source();
-    let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
-    let case = case::load(&source, &overrides).expect("valid case");
+    let case = builtin_case(name, overrides);
     let dir = out_dir(tag);
     let ctx = RunContext {
         out_dir: dir.clone(),
