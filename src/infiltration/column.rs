@@ -3,10 +3,10 @@
 //!
 //! Conventions (docs/conventions.md): nodes i = 0..=n at x_i = iΔx, face f = i + ½ between
 //! nodes i and i+1 (index f = i, f = 0..n). The discrete flux through face f, times Δt/Δx, is
-//! Φ_f = ½ [D_f (P_{i+1}² − P_i²) + C_f (P_i + P_{i+1})], i.e. D_f P̄_f (P_{i+1} − P_i) +
-//! C_f P̄_f with P̄_f the arithmetic mean (A3), D_f = Δt k_f/(μΔx²) and
-//! C_f = −s Δt ε_f (ū_p,f − u_comp)/Δx (s = advection sign; ε_f, k_f harmonic means A5-A6,
-//! ū_p,f arithmetic mean A4).
+//! Φ_f = D_f P̄_f (P_{i+1} − P_i) + C_f P̄_f with P̄_f the arithmetic mean (A3),
+//! D_f = Δt k_f/(μΔx²) and C_f = −s Δt ε_f (ū_p,f − u_comp)/Δx (s = advection sign; ε_f, k_f
+//! harmonic means A5-A6, ū_p,f arithmetic mean A4). The column stores D_f/2 and C_f/2, so
+//! that Φ_f = (D_f/2)(P_i + P_{i+1})(P_{i+1} − P_i) + (C_f/2)(P_i + P_{i+1}).
 
 use super::Problem;
 
@@ -23,10 +23,10 @@ pub struct Column {
     pub inv_porosity_new: Vec<f64>,
     /// 1 / ε_old per node (for the stability number).
     pub inv_porosity_old: Vec<f64>,
-    /// Diffusion coefficient D_f per face.
-    pub diffusion: Vec<f64>,
-    /// Advection coefficient C_f per face.
-    pub advection: Vec<f64>,
+    /// Half the diffusion coefficient, D_f/2, per face.
+    pub half_diffusion: Vec<f64>,
+    /// Half the advection coefficient, C_f/2, per face.
+    pub half_advection: Vec<f64>,
     /// erf(4 (x_i − x_CF)/w) at `t_old` and `t_new`: ε and u_p both follow from it.
     shape_old: Vec<f64>,
     shape_new: Vec<f64>,
@@ -46,8 +46,8 @@ impl Column {
             ratio: vec![0.0; nodes],
             inv_porosity_new: vec![0.0; nodes],
             inv_porosity_old: vec![0.0; nodes],
-            diffusion: vec![0.0; nodes - 1],
-            advection: vec![0.0; nodes - 1],
+            half_diffusion: vec![0.0; nodes - 1],
+            half_advection: vec![0.0; nodes - 1],
             shape_old: vec![0.0; nodes],
             shape_new: vec![0.0; nodes],
             dt,
@@ -106,21 +106,24 @@ impl Column {
         let shape = |x: f64, t: f64| front.shape(x, t);
         for i in first..last {
             let x = problem.x(i);
-            self.shape_old[i] = if shift {
-                self.shape_new[i]
+            if shift {
+                // The previous step's new values are this step's old ones, bit for bit.
+                self.shape_old[i] = self.shape_new[i];
+                self.porosity_old[i] = self.porosity_new[i];
+                self.inv_porosity_old[i] = self.inv_porosity_new[i];
             } else {
-                shape(x, self.t_old)
-            };
+                self.shape_old[i] = shape(x, self.t_old);
+                self.porosity_old[i] = front.porosity_from_shape(self.shape_old[i]);
+                self.inv_porosity_old[i] = 1.0 / self.porosity_old[i];
+            }
             self.shape_new[i] = shape(x, self.t_new);
-            let old = front.porosity_from_shape(self.shape_old[i]);
             let new = front.porosity_from_shape(self.shape_new[i]);
-            self.porosity_old[i] = old;
             self.porosity_new[i] = new;
-            self.ratio[i] = old / new;
             self.inv_porosity_new[i] = 1.0 / new;
-            self.inv_porosity_old[i] = 1.0 / old;
+            // A division, not old × (1/new): equal porosities must give exactly 1.
+            self.ratio[i] = self.porosity_old[i] / new;
         }
-        let faces = self.diffusion.len();
+        let faces = self.half_diffusion.len();
         let face_first = first.saturating_sub(1);
         let face_last = last.min(faces);
         if face_first >= face_last {
@@ -143,9 +146,13 @@ impl Column {
             let eps_face = 2.0 * left.0 * right.0 / (left.0 + right.0);
             let k_face = 2.0 * left.1 * right.1 / (left.1 + right.1);
             let up_face = 0.5 * (left.2 + right.2);
-            self.diffusion[f] = dt * k_face / (problem.mu * dx * dx);
-            self.advection[f] =
-                -problem.advection_sign * dt * eps_face * (up_face - front.compacted_velocity) / dx;
+            self.half_diffusion[f] = 0.5 * dt * k_face / (problem.mu * dx * dx);
+            self.half_advection[f] = -0.5
+                * problem.advection_sign
+                * dt
+                * eps_face
+                * (up_face - front.compacted_velocity)
+                / dx;
             left = right;
         }
     }
@@ -178,7 +185,7 @@ mod tests {
         assert_eq!(c.porosity_old, full.porosity_old);
         assert_eq!(c.porosity_new, full.porosity_new);
         assert_eq!(c.ratio, full.ratio);
-        assert_eq!(c.diffusion, full.diffusion);
-        assert_eq!(c.advection, full.advection);
+        assert_eq!(c.half_diffusion, full.half_diffusion);
+        assert_eq!(c.half_advection, full.half_advection);
     }
 }

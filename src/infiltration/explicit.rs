@@ -15,9 +15,10 @@ pub struct Stability {
 /// The stability number of the step from `p` over the first `faces` faces (a scalar pass:
 /// the step itself only flags r_i > 1, which is cheaper than a maximum).
 pub fn stability(column: &Column, p: &[f64], faces: usize) -> Stability {
-    let faces = faces.clamp(1, column.diffusion.len());
-    let d = &column.diffusion;
-    let conductance = |f: usize| 0.5 * d[f] * (p[f] + p[f + 1]);
+    let faces = faces.clamp(1, column.half_diffusion.len());
+    let d = &column.half_diffusion;
+    // The same expression as the kernel's, so both see the same r_i.
+    let conductance = |f: usize| d[f] * (p[f] + p[f + 1]);
     (1..faces)
         .map(|i| {
             (
@@ -78,11 +79,11 @@ unsafe fn step_avx2(c: &Column, p: &[f64], p_new: &mut [f64], faces: usize) -> b
 /// formed).
 #[inline(always)]
 fn step_generic(c: &Column, p: &[f64], p_new: &mut [f64], faces: usize) -> bool {
-    let faces = faces.clamp(1, c.diffusion.len());
+    let faces = faces.clamp(1, c.half_diffusion.len());
     // Interior nodes 1..faces: P_new = (ε_old/ε_new) P + (Φ_{i+½} − Φ_{i−½}) / ε_new.
     let n = faces - 1;
-    let (d_left, d_right) = (&c.diffusion[..n], &c.diffusion[1..faces]);
-    let (a_left, a_right) = (&c.advection[..n], &c.advection[1..faces]);
+    let (d_left, d_right) = (&c.half_diffusion[..n], &c.half_diffusion[1..faces]);
+    let (a_left, a_right) = (&c.half_advection[..n], &c.half_advection[1..faces]);
     let (left, mid, right) = (&p[..n], &p[1..faces], &p[2..faces + 1]);
     let (ratio, inv_new, inv_old) = (
         &c.ratio[1..faces],
@@ -95,10 +96,12 @@ fn step_generic(c: &Column, p: &[f64], p_new: &mut [f64], faces: usize) -> bool 
     for i in 0..n {
         let (pl, pm, pr) = (left[i], mid[i], right[i]);
         let (sum_left, sum_right) = (pl + pm, pm + pr);
-        let flux_left = 0.5 * (d_left[i] * ((pm - pl) * sum_left) + a_left[i] * sum_left);
-        let flux_right = 0.5 * (d_right[i] * ((pr - pm) * sum_right) + a_right[i] * sum_right);
+        // (D/2)(P_i + P_{i±1}): the face's conductance, shared by the flux and by r_i.
+        let (g_left, g_right) = (d_left[i] * sum_left, d_right[i] * sum_right);
+        let flux_left = g_left * (pm - pl) + a_left[i] * sum_left;
+        let flux_right = g_right * (pr - pm) + a_right[i] * sum_right;
         out[i] = ratio[i] * pm + inv_new[i] * (flux_right - flux_left);
-        let r = (0.5 * d_right[i] * sum_right + 0.5 * d_left[i] * sum_left) * inv_old[i];
+        let r = (g_right + g_left) * inv_old[i];
         exceeded += usize::from(r > 1.0);
     }
     p_new[0] = p[0];

@@ -48,21 +48,21 @@ pub fn step(
     tolerance: f64,
     p_scale: f64,
 ) -> NewtonOutcome {
-    let faces = column.diffusion.len();
-    let (d, c) = (&column.diffusion, &column.advection);
+    let faces = column.half_diffusion.len();
+    // Half coefficients D/2 and C/2 (column.rs).
+    let (d, c) = (&column.half_diffusion, &column.half_advection);
     let mut update = f64::INFINITY;
     for iteration in 1..=MAX_ITERATIONS {
         for i in 1..faces {
             let (pl, pm, pr) = (p[i - 1], p[i], p[i + 1]);
-            let flux_right = 0.5 * (d[i] * (pr * pr - pm * pm) + c[i] * (pm + pr));
-            let flux_left = 0.5 * (d[i - 1] * (pm * pm - pl * pl) + c[i - 1] * (pl + pm));
+            let flux_right = d[i] * (pr * pr - pm * pm) + c[i] * (pm + pr);
+            let flux_left = d[i - 1] * (pm * pm - pl * pl) + c[i - 1] * (pl + pm);
             work.rhs[i] = -(column.porosity_new[i] * pm
                 - column.porosity_old[i] * p_old[i]
                 - (flux_right - flux_left));
-            work.diag[i] =
-                column.porosity_new[i] + d[i] * pm - 0.5 * c[i] + d[i - 1] * pm + 0.5 * c[i - 1];
-            work.upper[i] = -(d[i] * pr + 0.5 * c[i]);
-            work.lower[i] = -d[i - 1] * pl + 0.5 * c[i - 1];
+            work.diag[i] = column.porosity_new[i] + 2.0 * (d[i] + d[i - 1]) * pm - c[i] + c[i - 1];
+            work.upper[i] = -(2.0 * d[i] * pr + c[i]);
+            work.lower[i] = -2.0 * d[i - 1] * pl + c[i - 1];
         }
         // Dirichlet nodes 0 and `faces` do not move: drop their couplings.
         work.lower[1] = 0.0;
