@@ -15,7 +15,16 @@ struct Collision {
 /// Two parcels (masses from diameters 0.4 and `d2` mm, glass spheres) approaching along x
 /// at relative speed 2 m/s, or one parcel against a fixed wall when `wall`.
 fn collide<const D: usize>(restitution: f64, d2: f64, dt_fraction: f64, wall: bool) -> Collision {
-    let law = ContactLaw::new(2.25e7, restitution);
+    collide_with::<D>(ContactLaw::new(2.25e7, restitution), d2, dt_fraction, wall)
+}
+
+/// [`collide`] with a given contact law.
+fn collide_with<const D: usize>(
+    law: ContactLaw,
+    d2: f64,
+    dt_fraction: f64,
+    wall: bool,
+) -> Collision {
     let rho = 2500.0;
     let sphere = |d: f64| rho * std::f64::consts::PI * d * d * d / 6.0;
     let (d1, m1, m2) = (4e-4, sphere(4e-4), sphere(d2));
@@ -164,5 +173,22 @@ fn three_dimensional_collisions_match_too() {
         let c = collide::<3>(0.6, 7.5e-4, 0.01, wall);
         assert!((c.restitution - 0.6).abs() < 0.005, "{}", c.restitution);
         assert!((c.duration - c.contact_time).abs() < 0.02 * c.contact_time);
+    }
+}
+
+/// `contact.no_tension`: the clipped law, calibrated on its own oscillator (RK4), measured
+/// here through the DEM (velocity Verlet, the force kernel): the rebound is still e_p.
+#[test]
+fn clipped_contacts_rebound_with_e_p() {
+    for wall in [false, true] {
+        for e in [0.2, 0.6, 0.9] {
+            let law = ContactLaw::without_tension(2.25e7, e);
+            let c = collide_with::<2>(law, 7.5e-4, 0.01, wall);
+            assert!(
+                (c.restitution - e).abs() < 0.005,
+                "e = {e}, wall = {wall}: {}",
+                c.restitution
+            );
+        }
     }
 }

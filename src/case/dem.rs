@@ -121,6 +121,9 @@ pub struct Contact {
     pub k_n: f64,
     /// Coefficient of restitution e_p in (0, 1].
     pub restitution: f64,
+    /// Clip the normal force at F ≥ 0 (no tension), with γ_n recalibrated so that a
+    /// collision still rebounds with e_p (SPEC §3.2). Off by default.
+    pub no_tension: bool,
 }
 
 impl Default for Contact {
@@ -128,6 +131,7 @@ impl Default for Contact {
         Contact {
             k_n: 2.25e7,
             restitution: 0.6,
+            no_tension: false,
         }
     }
 }

@@ -151,7 +151,7 @@ impl<const D: usize> Kernel<'_, D> {
             walls,
             images,
         } = self;
-        let stiffness = law.stiffness;
+        let (stiffness, floor) = (law.stiffness, law.force_floor);
         let mut max_overlap_rel = 0.0f64;
         for (offset, a) in out.iter_mut().enumerate() {
             let i = first + offset;
@@ -185,8 +185,10 @@ impl<const D: usize> Kernel<'_, D> {
                     normal_velocity += (vi[k] - velocity[j][k]) * separation[k];
                 }
                 normal_velocity *= inverse;
-                // Eq. 9-10 with the pair's γ_n, divided by |x_i − x_j| to scale the separation.
-                let magnitude = (stiffness * overlap - gamma * normal_velocity) * inverse;
+                // Eq. 9-10 with the pair's γ_n (clipped at `floor`: −∞, or 0 without tension),
+                // divided by |x_i − x_j| to scale the separation.
+                let magnitude =
+                    (stiffness * overlap - gamma * normal_velocity).max(floor) * inverse;
                 for k in 0..D {
                     force[k] += magnitude * separation[k];
                 }

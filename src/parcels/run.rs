@@ -333,7 +333,11 @@ fn run_in<const D: usize>(case: &DemCase, ctx: &RunContext) -> Result<RunReport>
             wall.velocity = case.boundary.piston_speed;
         }
     }
-    let law = ContactLaw::new(case.contact.k_n, case.contact.restitution);
+    let law = if case.contact.no_tension {
+        ContactLaw::without_tension(case.contact.k_n, case.contact.restitution)
+    } else {
+        ContactLaw::new(case.contact.k_n, case.contact.restitution)
+    };
     let t_c = smallest_contact_time(&prepared.parcels.mass, &law);
     let dt = case.numerics.dt_fraction * t_c;
     let mut sim = Simulation::new(prepared.parcels, domain, law, dt, case.numerics.skin);
