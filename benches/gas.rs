@@ -6,6 +6,10 @@
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use shockbed::gas::*;
 
+/// The tests' set-up helpers (Sod's states, the solver builder), shared rather than copied.
+#[path = "../tests/gas_common/mod.rs"]
+mod gas_common;
+
 fn sod<const D: usize>(cells: [usize; D]) -> Solver<D> {
     let upper = std::array::from_fn(|k| {
         if k == 0 {
@@ -18,40 +22,19 @@ fn sod<const D: usize>(cells: [usize; D]) -> Solver<D> {
     let mut b = Boundaries::all(Boundary::Periodic);
     b.low[0] = Boundary::Transmissive;
     b.high[0] = Boundary::Transmissive;
-    let porosity = Porosity::new(&grid, &b, |_| 1.0);
+    let (left, right, position, _) = gas_common::toro(0);
     let init = Initial::Riemann {
-        left: Slab {
-            rho: 1.0,
-            u: 0.0,
-            p: 1.0,
-        },
-        right: Slab {
-            rho: 0.125,
-            u: 0.0,
-            p: 0.1,
-        },
-        position: 0.5,
+        left,
+        right,
+        position,
     };
-    let numerics = Numerics {
-        reconstruction: ReconstructionKind::Weno5,
-        riemann: RiemannKind::Hll,
-        cfl: 0.5,
-    };
-    let scales = Scales {
-        rho: 1.0,
-        velocity: 1.0,
-        p: 1.0,
-    };
-    let mut s = Solver::new(
+    let mut s = gas_common::solver(
         grid,
-        IdealGas { gamma: 1.4, r: 1.0 },
-        numerics,
+        gas_common::weno_hll(0.5),
         b,
-        porosity,
-        scales,
+        |_| 1.0,
         |x| init.at(x[0]).primitive(),
-    )
-    .unwrap();
+    );
     // a few steps so the waves exist (the shock, contact and rarefaction cells are not uniform)
     for _ in 0..5 {
         let dt = s.stable_dt();

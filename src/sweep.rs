@@ -101,21 +101,13 @@ fn write_outputs(out: &Path, rows: &[SweepRow]) -> Result<()> {
     machs.sort_by(f64::total_cmp);
     machs.dedup();
     for mach in machs {
-        let p_r_of = |phi0: f64| {
-            // Interpolate Table 1's measured P_r in φ0 along this Mach number's rows.
-            let rows: Vec<theory::Table1Row> = theory::table1()
-                .into_iter()
-                .filter(|r| r.mach == mach)
-                .collect();
-            interpolate(&rows, phi0, |r| r.p_r_bar * 1e5)
-        };
-        let phi_comp_of = |phi0: f64| {
-            let rows: Vec<theory::Table1Row> = theory::table1()
-                .into_iter()
-                .filter(|r| r.mach == mach)
-                .collect();
-            interpolate(&rows, phi0, |r| r.phi_comp)
-        };
+        // Table 1's measured P_r and φc along this Mach number's rows, interpolated in φ0.
+        let table: Vec<theory::Table1Row> = theory::table1()
+            .into_iter()
+            .filter(|r| r.mach == mach)
+            .collect();
+        let p_r_of = |phi0: f64| interpolate(&table, phi0, |r| r.p_r_bar * 1e5);
+        let phi_comp_of = |phi0: f64| interpolate(&table, phi0, |r| r.phi_comp);
         let phis: Vec<f64> = rows
             .iter()
             .filter(|r| r.mach == mach)

@@ -6,6 +6,8 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 use shockbed::gas::*;
 
+mod gas_common;
+
 /// Counts allocations while `COUNTING` is set (all threads).
 struct Counting;
 
@@ -40,35 +42,19 @@ fn allocations_in_steps<const D: usize>(cells: [usize; D], threads: usize) -> us
         let mut b = Boundaries::all(Boundary::Periodic);
         b.low[0] = Boundary::Transmissive;
         b.high[0] = Boundary::Reflective;
-        let porosity = Porosity::new(&grid, &b, |x| if x[0] < 0.5 { 1.0 } else { 0.6 });
+        let (left, right, _, _) = gas_common::toro(0);
         let init = Initial::Riemann {
-            left: Slab {
-                rho: 1.0,
-                u: 0.0,
-                p: 1.0,
-            },
-            right: Slab {
-                rho: 0.125,
-                u: 0.0,
-                p: 0.1,
-            },
+            left,
+            right,
             position: 0.3,
         };
-        let numerics = Numerics {
-            reconstruction: ReconstructionKind::Weno5,
-            riemann: RiemannKind::Hll,
-            cfl: 0.5,
-        };
-        let scales = Scales {
-            rho: 1.0,
-            velocity: 1.0,
-            p: 1.0,
-        };
-        let gas = IdealGas { gamma: 1.4, r: 1.0 };
-        let mut s = Solver::new(grid, gas, numerics, b, porosity, scales, |x| {
-            init.at(x[0]).primitive()
-        })
-        .unwrap();
+        let mut s = gas_common::solver(
+            grid,
+            gas_common::weno_hll(0.5),
+            b,
+            |x| if x[0] < 0.5 { 1.0 } else { 0.6 },
+            |x| init.at(x[0]).primitive(),
+        );
         for _ in 0..3 {
             let dt = s.stable_dt();
             s.step(dt).unwrap();

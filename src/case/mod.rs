@@ -216,14 +216,13 @@ pub fn load(source: &Source, overrides: &[String]) -> Result<Case, CaseError> {
         "gas" => Ok(Case::Gas(parse_model(source, table, &overridden)?)),
         "dem" => Ok(Case::Dem(parse_model(source, table, &overridden)?)),
         other => {
-            let allowed = match nearest(other, MODELS.iter().copied()) {
-                Some(n) => format!("must be one of {} (did you mean `{n}`?)", MODELS.join(", ")),
-                None => format!("must be one of {}", MODELS.join(", ")),
-            };
             let allowed = if MODELS.contains(&other) {
                 format!("model `{other}` is not available in this version of shockbed")
             } else {
-                allowed
+                let hint = nearest(other, MODELS.iter().copied())
+                    .map(|n| format!(" (did you mean `{n}`?)"))
+                    .unwrap_or_default();
+                format!("must be one of {}{hint}", MODELS.join(", "))
             };
             Err(invalid_at(
                 source,

@@ -10,7 +10,15 @@
 
 use super::Problem;
 
-/// Coefficients for one step from `t_old` to `t_new`, faces evaluated at `t_face`.
+/// When the face coefficients are evaluated: at the start of the step (explicit scheme) or
+/// at its end (implicit scheme).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FaceTime {
+    Old,
+    New,
+}
+
+/// Coefficients for one step from `t_old` to `t_new`, faces evaluated at [`FaceTime`].
 #[derive(Debug, Clone)]
 pub struct Column {
     /// ε at the nodes at `t_old`.
@@ -31,14 +39,14 @@ pub struct Column {
     shape_old: Vec<f64>,
     shape_new: Vec<f64>,
     dt: f64,
-    t_face: f64,
+    faces_at: FaceTime,
     t_old: f64,
     t_new: f64,
 }
 
 impl Column {
     /// Coefficients of the first step, evaluated at every node.
-    pub fn new(problem: &Problem, dt: f64, t_old: f64, t_new: f64, t_face: f64) -> Column {
+    pub fn new(problem: &Problem, dt: f64, t_old: f64, t_new: f64, faces_at: FaceTime) -> Column {
         let nodes = problem.intervals + 1;
         let mut c = Column {
             porosity_old: vec![0.0; nodes],
@@ -51,7 +59,7 @@ impl Column {
             shape_old: vec![0.0; nodes],
             shape_new: vec![0.0; nodes],
             dt,
-            t_face,
+            faces_at,
             t_old,
             t_new,
         };
@@ -59,25 +67,23 @@ impl Column {
         c
     }
 
-    /// Moves the coefficients to a step of length `dt` from `t_old`, faces at `t_face`
-    /// (`t_old` or `t_new`), re-evaluating only where the front changes ε or u_p.
-    /// Bit-identical to a full re-evaluation (tested), because erf saturates to exactly ±1
-    /// outside that window.
     /// The last node whose update the front can affect at this step: beyond it ε, u_p and
     /// the faces all take their far-ahead values.
     pub fn front_reach(&self, problem: &Problem) -> usize {
         let front = &problem.front;
-        let x = front.position(self.t_new.max(self.t_face)) + front.active_half_width();
+        let x = front.position(self.t_new) + front.active_half_width();
         (((x / problem.dx).floor().max(0.0) as usize) + 2).min(self.porosity_old.len() - 1)
     }
 
-    pub fn advance(&mut self, problem: &Problem, dt: f64, t_old: f64, t_new: f64, t_face: f64) {
+    /// Moves the coefficients to a step of length `dt` from `t_old` to `t_new`,
+    /// re-evaluating only where the front changes ε or u_p. Bit-identical to a full
+    /// re-evaluation (tested), because erf saturates to exactly ±1 outside that window.
+    pub fn advance(&mut self, problem: &Problem, dt: f64, t_old: f64, t_new: f64) {
         let continues = t_old == self.t_new && dt == self.dt;
-        let (prev_old, prev_new) = (self.t_old, self.t_new);
+        let prev_old = self.t_old;
         self.dt = dt;
         self.t_old = t_old;
         self.t_new = t_new;
-        self.t_face = t_face;
         let nodes = self.porosity_old.len();
         if !continues {
             self.evaluate(problem, 0, nodes, false);
@@ -90,7 +96,8 @@ impl Column {
         // A node outside this window is saturated at the previous and the current times.
         let moved = front.position(t_new) - front.position(prev_old);
         let reach = front.active_half_width() + 2.0 * moved.abs() + 1e-12;
-        let lo = front.position(prev_old.min(prev_new).min(t_old)) - reach;
+        // Continuing: the previous step spanned prev_old..t_old, this one t_old..t_new.
+        let lo = front.position(prev_old) - reach;
         let hi = front.position(t_new) + reach;
         let first = ((lo / problem.dx).ceil().max(0.0) as usize).min(nodes);
         let last = (((hi / problem.dx).floor() as usize) + 1).min(nodes);
@@ -130,7 +137,7 @@ impl Column {
             return;
         }
         let (dt, dx) = (self.dt, problem.dx);
-        let at_face = if self.t_face == self.t_old {
+        let at_face = if self.faces_at == FaceTime::Old {
             &self.shape_old
         } else {
             &self.shape_new
@@ -173,13 +180,13 @@ mod tests {
     fn windowed_update_equals_full_evaluation() {
         let p = problem();
         let dt = 1e-7;
-        let mut c = Column::new(&p, dt, 0.0, dt, 0.0);
+        let mut c = Column::new(&p, dt, 0.0, dt, FaceTime::Old);
         for j in 1..20_000 {
             let (t, t_next) = (j as f64 * dt, (j + 1) as f64 * dt);
-            c.advance(&p, dt, t, t_next, t);
+            c.advance(&p, dt, t, t_next);
         }
         let (t, t_next) = (19_999.0 * dt, 20_000.0 * dt);
-        let full = Column::new(&p, dt, t, t_next, t);
+        let full = Column::new(&p, dt, t, t_next, FaceTime::Old);
         assert_eq!(c.inv_porosity_old, full.inv_porosity_old);
         assert_eq!(c.inv_porosity_new, full.inv_porosity_new);
         assert_eq!(c.porosity_old, full.porosity_old);

@@ -107,3 +107,33 @@ fn step_generic(c: &Column, p: &[f64], p_new: &mut [f64], faces: usize) -> bool 
     p_new[0] = p[0];
     exceeded > 0
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::case::InfiltrationCase;
+    use crate::infiltration::Problem;
+    use crate::infiltration::column::FaceTime;
+
+    /// The dispatched kernel (AVX-512 or AVX2 where the CPU has them) and the baseline build
+    /// of the same source give the same bits, as docs/conventions.md promises.
+    #[test]
+    fn every_instruction_set_path_gives_the_same_bits() {
+        let case: InfiltrationCase =
+            toml::from_str("name = \"t\"\nmodel = \"infiltration\"\n").expect("defaults");
+        let problem = Problem::from_case(&case);
+        let dt = case.numerics.dt;
+        let t = 2000.0 * dt;
+        let column = Column::new(&problem, dt, t, 2001.0 * dt, FaceTime::Old);
+        // A pressure field with structure everywhere: P_r decaying to P0 over the column.
+        let n = problem.intervals;
+        let p: Vec<f64> = (0..=n)
+            .map(|i| problem.p0 + (problem.p_r - problem.p0) * (-(i as f64) / 40.0).exp())
+            .collect();
+        let (mut dispatched, mut baseline) = (vec![0.0; n + 1], vec![0.0; n + 1]);
+        let a = step(&column, &p, &mut dispatched, n);
+        let b = step_generic(&column, &p, &mut baseline, n);
+        assert_eq!(a, b);
+        assert_eq!(dispatched, baseline);
+    }
+}

@@ -80,9 +80,25 @@ pub fn run(case: &InfiltrationCase, ctx: &RunContext) -> Result<RunReport> {
     profiles.finish()?;
     history.finish()?;
 
-    let results = results(case, &problem, &sim, &plateau_history, &snapshots);
+    // The rigid column's exact reference, solved once for the summary and the figure.
+    let reference = case.column.rigid.then(|| similarity_reference(&problem));
+    let results = results(
+        case,
+        &problem,
+        &sim,
+        &plateau_history,
+        &snapshots,
+        reference.as_ref(),
+    );
     if case.output.plots {
-        write_plots(dir, case, &problem, &snapshots, &plateau_history)?;
+        write_plots(
+            dir,
+            case,
+            &problem,
+            &snapshots,
+            &plateau_history,
+            reference.as_ref(),
+        )?;
     }
     Ok(RunReport {
         steps: sim.steps,
@@ -137,6 +153,7 @@ fn results(
     sim: &Simulation,
     plateau_history: &[(f64, f64)],
     snapshots: &[Snapshot],
+    reference: Option<&(Similarity, f64)>,
 ) -> Map<String, Value> {
     let c = &case.column;
     let t_end = sim.time();
@@ -215,11 +232,10 @@ fn results(
             )
         }
     };
-    if c.rigid {
-        let reference = similarity_reference(problem);
+    if let Some(reference) = reference {
         let error = snapshots
             .iter()
-            .filter(|s| similarity_applies(problem, &reference, s.t))
+            .filter(|s| similarity_applies(problem, reference, s.t))
             .flat_map(|s| {
                 s.theta
                     .iter()
@@ -245,6 +261,7 @@ fn write_plots(
     problem: &Problem,
     snapshots: &[Snapshot],
     plateau_history: &[(f64, f64)],
+    reference: Option<&(Similarity, f64)>,
 ) -> Result<()> {
     let dir = dir.join("plots");
     output::create_dir(&dir)?;
@@ -256,7 +273,6 @@ fn write_plots(
         y_label: "theta = (P - P0) / (P_r - P0)".into(),
         ..Chart::default()
     };
-    let reference = case.column.rigid.then(|| similarity_reference(problem));
     for s in snapshots {
         theta.series.push(Series::new(
             time_label(s.t),

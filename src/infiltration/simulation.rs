@@ -5,7 +5,7 @@ use crate::case::{CaseError, Invalid};
 use crate::error::{Error, Result};
 
 use super::Problem;
-use super::column::Column;
+use super::column::{Column, FaceTime};
 use super::{explicit, implicit};
 
 /// Steps between samples of the stability number for `max_stability` (every step is still
@@ -48,7 +48,12 @@ impl Simulation {
         let mut pressure = vec![problem.p0; nodes];
         pressure[0] = problem.p_r;
         let dt = numerics.dt;
-        let column = Column::new(problem, dt, 0.0, dt, face_time(numerics.scheme, 0.0, dt));
+        // Faces at t^n for the explicit scheme, at t^{n+1} for the implicit one.
+        let faces_at = match numerics.scheme {
+            Scheme::Explicit => FaceTime::Old,
+            Scheme::Implicit => FaceTime::New,
+        };
+        let column = Column::new(problem, dt, 0.0, dt, faces_at);
         Simulation {
             problem: problem.clone(),
             scheme: numerics.scheme,
@@ -97,13 +102,7 @@ impl Simulation {
         self.steps += 1;
         self.steps_since_base += 1;
         let (t, t_next) = (self.time(), self.next_time());
-        self.column.advance(
-            &self.problem,
-            self.dt,
-            t,
-            t_next,
-            face_time(self.scheme, t, t_next),
-        );
+        self.column.advance(&self.problem, self.dt, t, t_next);
         Ok(())
     }
 
@@ -159,13 +158,7 @@ impl Simulation {
             self.steps_since_base = 0;
             self.dt *= 0.5;
             let t_next = self.next_time();
-            self.column.advance(
-                &self.problem,
-                self.dt,
-                t,
-                t_next,
-                face_time(self.scheme, t, t_next),
-            );
+            self.column.advance(&self.problem, self.dt, t, t_next);
         }
     }
 
@@ -213,13 +206,5 @@ impl Simulation {
                 detail: format!("pressure P = {}", self.pressure[i]),
             }),
         }
-    }
-}
-
-/// Faces at t^n for the explicit scheme, at t^{n+1} for the implicit one.
-fn face_time(scheme: Scheme, t: f64, t_next: f64) -> f64 {
-    match scheme {
-        Scheme::Explicit => t,
-        Scheme::Implicit => t_next,
     }
 }
