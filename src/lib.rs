@@ -6,6 +6,7 @@
 //! [`run`] runs them, [`output`] writes what they produce.
 
 pub mod case;
+pub mod coupling;
 pub mod error;
 pub mod gas;
 pub mod infiltration;
