@@ -85,12 +85,12 @@ impl Stencil {
             .map(|(&c, &w)| (c as usize, w))
     }
 
-    /// Σ_c w_c field[c].
+    /// Σ_c w_c `field[c]`.
     pub fn interpolate(&self, field: &[f64]) -> f64 {
         self.iter().map(|(c, w)| w * field[c]).sum()
     }
 
-    /// field[c] += w_c · amount for each cell of the stencil.
+    /// `field[c] += w_c · amount` for each cell of the stencil.
     pub fn deposit(&self, field: &mut [f64], amount: f64) {
         for (c, w) in self.iter() {
             field[c] += w * amount;
@@ -145,8 +145,9 @@ fn axis_neighbours<const D: usize>(
 /// (SPEC §3.3, optional smoothing of the deposited fields).
 ///
 /// Periodic axes wrap; at the ends of a non-periodic axis the missing neighbour is the cell
-/// itself (reflection), so Σ_c f_c V_c is unchanged to round-off and nothing leaks. Ghosts are
-/// neither read nor written. `scratch` is resized to `grid.padded_len()`.
+/// itself (reflection), so Σ_c f_c V_c is unchanged to round-off and nothing leaks. `field` is a
+/// stored-cell array of `grid.padded_len()` whose ghosts are neither read nor written;
+/// `scratch` is resized to that length.
 pub fn smooth<const D: usize>(
     grid: &Grid<D>,
     periodic: [bool; D],

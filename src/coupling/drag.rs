@@ -44,11 +44,12 @@ pub trait DragLaw {
 /// Di Felice (1994) combined with Ergun (1952), Eqs 4-7 as printed (the default law).
 ///
 /// Eq. 4 with sg = ρ_p/ρ_f and C_d = (24/Re_p)·F (Eq. 5) is D = 18μ/(ρ_p d_p²)·F:
-/// - ε < 0.8: F = 8.33 (1−ε)/ε + 0.0972 Re_p. Then (1−ε)ρ_p D = 149.94 (1−ε)²μ/(ε d_p²)
-///   + 1.7496 (1−ε)ρ_f|Δu|/d_p, which is Gidaspow's Ergun
-///   β = 150 (1−ε)²μ/(ε d_p²) + 1.75 (1−ε)ρ_f|Δu|/d_p with its constants rounded
-///   (150/18 → 8.33, 1.75/18 → 0.0972): below β by 4e-4 (viscous) to 2.3e-4 (inertial)
-///   relative, so within SPEC's 4e-4, the bound being reached at Re_p = 0.
+/// - ε < 0.8: F = 8.33 (1−ε)/ε + 0.0972 Re_p, so that
+///   (1−ε)ρ_p D = 149.94 (1−ε)²μ/(ε d_p²) + 1.7496 (1−ε)ρ_f|Δu|/d_p. This is Gidaspow's
+///   Ergun β = 150 (1−ε)²μ/(ε d_p²) + 1.75 (1−ε)ρ_f|Δu|/d_p (with Re_p as in
+///   [`DragInput::reynolds`]) with its constants rounded (150/18 → 8.33, 1.75/18 → 0.0972):
+///   below β by 4e-4 (viscous part) to 2.3e-4 (inertial part) relative to β, so within
+///   SPEC's 4e-4, the bound being reached at Re_p = 0.
 /// - ε ≥ 0.8: F = f_base(Re_p) ε^−ζ(Re_p), Eqs 6-7; at Re_p = 0, f_base = 1 and ζ = 3.7.
 ///
 /// As printed the law jumps at ε = 0.8 and, for ε ≥ 0.8, drops by 9.5 % at Re_p = 1000.
