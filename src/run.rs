@@ -42,6 +42,7 @@ pub fn run_case(case: &Case, ctx: &RunContext) -> Result<RunReport> {
         Case::Infiltration(c) => crate::infiltration::run::run(c, ctx),
         Case::Gas(c) => crate::gas::run::run(c, ctx),
         Case::Dem(c) => crate::parcels::run::run(c, ctx),
+        Case::CmpPic(c) => crate::coupling::run::run(c, ctx),
     })?;
     output::write_json(
         &ctx.out_dir.join("summary.json"),

@@ -6,6 +6,7 @@
 //! validated ([`Validate`]); a failed check is reported with the line of the offending key.
 
 pub mod builtin;
+pub mod cmp_pic;
 pub mod common;
 pub mod dem;
 pub mod gas;
@@ -19,6 +20,7 @@ use std::path::{Path, PathBuf};
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 
+pub use cmp_pic::CmpPicCase;
 pub use dem::DemCase;
 pub use gas::GasCase;
 pub use infiltration::InfiltrationCase;
@@ -32,6 +34,7 @@ pub enum Case {
     Infiltration(InfiltrationCase),
     Gas(GasCase),
     Dem(DemCase),
+    CmpPic(CmpPicCase),
 }
 
 impl Case {
@@ -41,6 +44,7 @@ impl Case {
             Case::Infiltration(c) => &c.name,
             Case::Gas(c) => &c.name,
             Case::Dem(c) => &c.name,
+            Case::CmpPic(c) => &c.name,
         }
     }
 
@@ -50,6 +54,7 @@ impl Case {
             Case::Infiltration(_) => "infiltration",
             Case::Gas(_) => "gas",
             Case::Dem(_) => "dem",
+            Case::CmpPic(_) => "cmp-pic",
         }
     }
 
@@ -59,6 +64,7 @@ impl Case {
             Case::Infiltration(c) => to_toml(c),
             Case::Gas(c) => to_toml(c),
             Case::Dem(c) => to_toml(c),
+            Case::CmpPic(c) => to_toml(c),
         }
     }
 }
@@ -215,6 +221,7 @@ pub fn load(source: &Source, overrides: &[String]) -> Result<Case, CaseError> {
         "infiltration" => Ok(Case::Infiltration(parse_model(source, table, &overridden)?)),
         "gas" => Ok(Case::Gas(parse_model(source, table, &overridden)?)),
         "dem" => Ok(Case::Dem(parse_model(source, table, &overridden)?)),
+        "cmp-pic" => Ok(Case::CmpPic(parse_model(source, table, &overridden)?)),
         other => {
             let allowed = if MODELS.contains(&other) {
                 format!("model `{other}` is not available in this version of shockbed")

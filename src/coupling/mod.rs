@@ -1,12 +1,20 @@
-//! CMP-PIC coupling kernels (SPEC §3.3): cloud-in-cell weights, drag laws, the pressure gradient.
+//! CMP-PIC (SPEC §3.3-3.5): the coupling kernels (cloud-in-cell weights, drag laws, the
+//! pressure gradient), the coupled stepper that drives the gas solver and the DEM, the
+//! shock-tube set-up, its diagnostics and the `model = "cmp-pic"` driver.
 //!
-//! Pure functions of a [`Grid`](crate::gas::Grid) and small values; the coupled stepper
-//! drives them. Nothing here imports the DEM or the gas solver's state.
+//! The one place where [`crate::gas`] and [`crate::parcels`] meet: neither imports the
+//! other. The kernels are pure functions of a [`Grid`](crate::gas::Grid) and small values.
 
 pub mod cic;
+pub mod diagnostics;
 pub mod drag;
 pub mod gradient;
+pub mod plots;
+pub mod run;
+pub mod setup;
+pub mod stepper;
 
 pub use cic::{Stencil, smooth};
 pub use drag::{DiFeliceErgun, DragInput, DragKind, DragLaw, Gidaspow, Stokes};
 pub use gradient::central_gradient;
+pub use stepper::{CoupledSimulation, CouplingOptions, PorosityMap, StepError};

@@ -365,7 +365,8 @@ impl Recorder<'_> {
     }
 }
 
-fn write_vti<const D: usize>(path: &Path, solver: &Solver<D>) -> Result<()> {
+/// Writes the gas fields (ρ, p, T, ε, u) of every interior cell as a `.vti` image.
+pub fn write_vti<const D: usize>(path: &Path, solver: &Solver<D>) -> Result<()> {
     let grid = solver.grid();
     let w = solver.primitives();
     let gas = solver.gas();

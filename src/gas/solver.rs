@@ -836,6 +836,18 @@ impl<const D: usize> Solver<D> {
         self.refresh_primitives()
     }
 
+    /// Replaces the porosity keeping the primitive state (ρ, u, P) of every cell, so
+    /// (ερ, ερu, ερE) scale with ε: for setting up an initial condition in a new ε field.
+    pub fn set_initial_porosity(&mut self, eps: Vec<f64>) -> Result<(), NonPhysical> {
+        for c in self.grid.interior_indices() {
+            let ratio = eps[c] / self.porosity.eps[c];
+            for field in self.state.components_mut() {
+                field[c] *= ratio;
+            }
+        }
+        self.set_porosity(eps)
+    }
+
     /// The interphase sources, created (zero) on first use; they act in every later stage.
     pub fn sources_mut(&mut self) -> &mut Sources<D> {
         let len = self.grid.padded_len();

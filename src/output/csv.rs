@@ -65,6 +65,28 @@ impl CsvWriter {
         self.write_line(&line)
     }
 
+    /// One row of numbers where NaN marks a value not defined at this record (written as an
+    /// empty field, e.g. a front that has not formed yet); infinities are refused.
+    pub fn sparse_row(&mut self, values: &[f64]) -> Result<()> {
+        let mut line = String::new();
+        for (i, v) in values.iter().enumerate() {
+            if v.is_infinite() {
+                return Err(Error::Output(format!(
+                    "{}: refusing to write infinite {} = {v}",
+                    self.path.display(),
+                    self.header[i]
+                )));
+            }
+            if i > 0 {
+                line.push(',');
+            }
+            if !v.is_nan() {
+                line.push_str(&format_number(*v));
+            }
+        }
+        self.write_line(&line)
+    }
+
     /// Flushes the buffer to disk.
     pub fn finish(mut self) -> Result<()> {
         self.out.flush().map_err(|e| Error::io(&self.path, e))

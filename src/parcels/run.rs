@@ -219,6 +219,50 @@ fn snapshot<const D: usize>(
     dir: &Path,
 ) -> Result<Vec<f64>> {
     let t = sim.time;
+    let vtk = case
+        .output
+        .vtk
+        .then(|| format!("parcels_{:04}.vtu", writers.vtk.len()));
+    let (profile, phi_local) = write_parcels(
+        sim,
+        t,
+        case.output.profile_dx,
+        writers.parcels.as_mut(),
+        vtk.as_ref()
+            .map(|name| dir.join("vtk").join(name))
+            .as_deref(),
+    )?;
+    for ((x, phi), u) in profile.x.iter().zip(&profile.phi).zip(&profile.velocity) {
+        writers.profiles.row(&[t, *x, *phi, *u])?;
+    }
+    writers.profile_history.push((
+        t,
+        profile
+            .x
+            .iter()
+            .copied()
+            .zip(profile.phi.iter().copied())
+            .collect(),
+    ));
+    if let Some(name) = vtk {
+        writers.vtk.push((t, name));
+    }
+    Ok(phi_local)
+}
+
+/// Header of `parcels.csv`.
+pub const PARCELS_HEADER: [&str; 10] =
+    ["t", "id", "x", "y", "z", "vx", "vy", "vz", "d", "phi_local"];
+
+/// Writes every parcel by id at time `t` as `parcels.csv` rows and (when given) a `.vtu`
+/// file; returns the span-averaged profile (bins of `bin` m) and φ_local by id.
+pub fn write_parcels<const D: usize>(
+    sim: &Simulation<D>,
+    t: f64,
+    bin: f64,
+    csv: Option<&mut CsvWriter>,
+    vtu_path: Option<&Path>,
+) -> Result<(Profile, Vec<f64>)> {
     let p = &sim.parcels;
     let domain = &sim.domain;
     let order = p.index_of_ids();
@@ -232,7 +276,7 @@ fn snapshot<const D: usize>(
     for x in wrapped.position.iter_mut() {
         domain.wrap(x);
     }
-    let profile = Profile::along_x(&wrapped, domain, case.output.profile_dx);
+    let profile = Profile::along_x(&wrapped, domain, bin);
     let phi_local = local_fraction(&position, &diameter, domain, &profile);
     let point =
         |x: &[f64; D]| -> [f64; 3] { std::array::from_fn(|k| if k < D { x[k] } else { 0.0 }) };
@@ -240,7 +284,7 @@ fn snapshot<const D: usize>(
         .iter()
         .map(|&k| point(&p.velocity[k as usize]))
         .collect();
-    if let Some(out) = writers.parcels.as_mut() {
+    if let Some(out) = csv {
         for id in 0..position.len() {
             let x = point(&position[id]);
             let v = velocity[id];
@@ -258,24 +302,11 @@ fn snapshot<const D: usize>(
             ])?;
         }
     }
-    for ((x, phi), u) in profile.x.iter().zip(&profile.phi).zip(&profile.velocity) {
-        writers.profiles.row(&[t, *x, *phi, *u])?;
-    }
-    writers.profile_history.push((
-        t,
-        profile
-            .x
-            .iter()
-            .copied()
-            .zip(profile.phi.iter().copied())
-            .collect(),
-    ));
-    if case.output.vtk {
-        let name = format!("parcels_{:04}.vtu", writers.vtk.len());
+    if let Some(path) = vtu_path {
         let points: Vec<[f64; 3]> = position.iter().map(point).collect();
         let ids: Vec<f64> = (0..points.len()).map(|id| id as f64).collect();
         vtu::write_points(
-            &dir.join("vtk").join(&name),
+            path,
             &points,
             &[
                 ("id", &ids),
@@ -284,9 +315,8 @@ fn snapshot<const D: usize>(
             ],
             &[("velocity", &velocity)],
         )?;
-        writers.vtk.push((t, name));
     }
-    Ok(phi_local)
+    Ok((profile, phi_local))
 }
 
 /// φ_local per parcel: the radical Voronoi fraction in 2D; in 3D (no tessellation yet)
@@ -346,12 +376,11 @@ fn run_in<const D: usize>(case: &DemCase, ctx: &RunContext) -> Result<RunReport>
     if case.output.vtk {
         output::create_dir(&dir.join("vtk"))?;
     }
-    let parcels_header = ["t", "id", "x", "y", "z", "vx", "vy", "vz", "d", "phi_local"];
     let mut writers = Writers {
         parcels: if case.output.parcels {
             Some(CsvWriter::create(
                 &dir.join("parcels.csv"),
-                &parcels_header,
+                &PARCELS_HEADER,
             )?)
         } else {
             None

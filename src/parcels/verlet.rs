@@ -142,6 +142,12 @@ impl<const D: usize> Simulation<D> {
         self.forces_current = false;
     }
 
+    /// Makes the next [`Simulation::advance`] evaluate the accelerations afresh (the
+    /// external acceleration changed, e.g. a new gas state), instead of reusing the last.
+    pub fn refresh_forces(&mut self) {
+        self.forces_current = false;
+    }
+
     /// Kinetic plus elastic energy (J).
     pub fn energy(&self) -> f64 {
         self.parcels.kinetic_energy()

@@ -1,0 +1,560 @@
+//! The `model = "cmp-pic"` driver: sets up the shock tube (or the closed box), runs the
+//! coupled stepper and writes `profiles.csv`, `history.csv`, `parcels.csv`, `vtk/`, the
+//! figures and the results of SPEC §3.5.
+
+use std::path::Path;
+use std::time::Instant;
+
+use serde_json::{Map, Value};
+
+use crate::case::cmp_pic::{CmpPicCase, Setup};
+use crate::error::Result;
+use crate::output::csv::{CsvWriter, format_number};
+use crate::output::progress::Progress;
+use crate::output::{self, json_number, pvd};
+use crate::parcels::store::contact_measure;
+use crate::run::{RunContext, RunReport};
+use crate::theory;
+
+use super::diagnostics::{Front, FrontSettings, Profile, Record, Steady};
+use super::setup;
+use super::stepper::CoupledSimulation;
+
+/// Header of `profiles.csv` (INTERFACE.md).
+pub const PROFILE_HEADER: [&str; 11] = [
+    "t", "x", "chi", "theta", "p", "rho", "u_f", "T", "phi", "eps", "u_p",
+];
+
+/// Front columns of `history.csv`, before the probes.
+const HISTORY_FRONT: [&str; 12] = [
+    "t",
+    "x_us",
+    "x_cf",
+    "x_cf_tail",
+    "x_cf_head",
+    "w_cf",
+    "u_comp",
+    "phi_comp",
+    "theta_plateau",
+    "P_upstream",
+    "u_spike",
+    "T_spike",
+];
+
+/// Conservation columns of `history.csv`, after the probes (x components; energies in J).
+const HISTORY_TOTALS: [&str; 6] = [
+    "momentum_gas",
+    "momentum_parcels",
+    "momentum_total",
+    "energy_gas",
+    "energy_parcels",
+    "energy_total",
+];
+
+/// The name of a probe's column: `p_probe_<distance from the column face in mm>`.
+pub fn probe_column(distance: f64) -> String {
+    format!(
+        "p_probe_{}",
+        format_number((distance * 1e3 * 1e6).round() / 1e6)
+    )
+}
+
+/// Runs the case and writes its outputs into `ctx.out_dir`.
+pub fn run(case: &CmpPicCase, ctx: &RunContext) -> Result<RunReport> {
+    match case.column.dimension {
+        2 => run_in::<2>(case, ctx),
+        _ => run_in::<3>(case, ctx),
+    }
+}
+
+/// Measured quantities of the initial bed.
+struct Bed {
+    /// φ0 in the run's geometry (2D area fraction in 2D).
+    phi0: f64,
+    /// Its Eq. 21 image (3D-equivalent).
+    phi0_3d: f64,
+    /// The solid fraction the parcels' mass represents (mean 1 − ε over the column).
+    phi0_eff: f64,
+    mean_diameter: f64,
+}
+
+fn bed<const D: usize>(case: &CmpPicCase, sim: &CoupledSimulation<D>) -> Bed {
+    let p = &sim.dem.parcels;
+    let column_measure = case.column.length * case.column.span.iter().product::<f64>();
+    let solid: f64 = p.diameter.iter().map(|&d| contact_measure::<D>(d)).sum();
+    let phi0 = solid / column_measure;
+    let grid = sim.gas.grid();
+    let eps = &sim.gas.porosity().eps;
+    let solid_3d: f64 =
+        grid.interior_indices().map(|c| 1.0 - eps[c]).sum::<f64>() * grid.cell_volume();
+    Bed {
+        phi0,
+        phi0_3d: case.dem_case().phi_3d(phi0),
+        phi0_eff: solid_3d / column_measure,
+        mean_diameter: p.diameter.iter().sum::<f64>() / p.len().max(1) as f64,
+    }
+}
+
+/// Open output files and what the figures need.
+struct Outputs {
+    profiles: CsvWriter,
+    history: CsvWriter,
+    parcels: Option<CsvWriter>,
+    vtk: Vec<(f64, Vec<String>)>,
+    records: Vec<Record>,
+    /// Profiles of each snapshot, for the figures.
+    snapshots: Vec<(f64, Profile, Front)>,
+    seconds: f64,
+}
+
+struct Context<'a> {
+    case: &'a CmpPicCase,
+    dir: &'a Path,
+    settings: FrontSettings,
+}
+
+impl Context<'_> {
+    fn snapshot<const D: usize>(
+        &self,
+        sim: &CoupledSimulation<D>,
+        out: &mut Outputs,
+    ) -> Result<Front> {
+        let start = Instant::now();
+        let t = sim.time();
+        let profile = Profile::of(sim);
+        let front = Front::of(&profile, &self.settings);
+        let (p0, p_r) = (self.settings.p0, self.settings.p_r);
+        let length = self.case.column.length;
+        let x_us = if front.x_us.is_finite() {
+            front.x_us
+        } else {
+            self.case.column_start()
+        };
+        for i in 0..profile.x.len() {
+            out.profiles.row(&[
+                t,
+                profile.x[i],
+                (profile.x[i] - x_us) / length,
+                (profile.p[i] - p0) / (p_r - p0),
+                profile.p[i],
+                profile.rho[i],
+                profile.u_f[i],
+                profile.temperature[i],
+                profile.phi[i],
+                profile.eps[i],
+                profile.u_p[i],
+            ])?;
+        }
+        let index = out.snapshots.len();
+        let vtk = self.case.output.vtk;
+        let parcels_file = format!("parcels_{index:04}.vtu");
+        crate::parcels::run::write_parcels(
+            &sim.dem,
+            t,
+            self.case.grid.dx,
+            out.parcels.as_mut(),
+            vtk.then(|| self.dir.join("vtk").join(&parcels_file))
+                .as_deref(),
+        )?;
+        if vtk {
+            let fields_file = format!("fields_{index:04}.vti");
+            crate::gas::run::write_vti(&self.dir.join("vtk").join(&fields_file), &sim.gas)?;
+            out.vtk.push((t, vec![parcels_file, fields_file]));
+        }
+        out.snapshots.push((t, profile, front));
+        out.seconds += start.elapsed().as_secs_f64();
+        Ok(front)
+    }
+
+    fn record<const D: usize>(
+        &self,
+        sim: &CoupledSimulation<D>,
+        out: &mut Outputs,
+    ) -> Result<Front> {
+        let start = Instant::now();
+        let profile = Profile::of(sim);
+        let front = Front::of(&profile, &self.settings);
+        let t = sim.time();
+        let mut row = vec![
+            t,
+            front.x_us,
+            front.x_cf,
+            front.x_tail,
+            front.x_head,
+            front.w_cf,
+            front.u_comp,
+            front.phi_comp,
+            front.theta_plateau,
+            front.p_upstream,
+            front.velocity_spike,
+            front.temperature_spike,
+        ];
+        let x0 = self.case.column_start();
+        for &probe in &self.case.output.probes {
+            row.push(profile.at(&profile.p, x0 + probe));
+        }
+        let gas = sim.gas_momentum()[0];
+        let parcels = sim.dem.parcels.momentum()[0];
+        let energy_gas = sim.gas.totals().energy * sim.depth();
+        let energy_parcels = sim.dem.energy();
+        row.extend([
+            gas,
+            parcels,
+            gas + parcels,
+            energy_gas,
+            energy_parcels,
+            energy_gas + energy_parcels,
+        ]);
+        out.history.sparse_row(&row)?;
+        out.records.push(Record { t, front });
+        out.seconds += start.elapsed().as_secs_f64();
+        Ok(front)
+    }
+}
+
+fn run_in<const D: usize>(case: &CmpPicCase, ctx: &RunContext) -> Result<RunReport> {
+    let dir = &ctx.out_dir;
+    let setup_start = Instant::now();
+    let (mut sim, settle_residual) = setup::simulation::<D>(case)?;
+    let setup_seconds = setup_start.elapsed().as_secs_f64();
+    let bed = bed(case, &sim);
+    let p0 = case.gas.p0;
+    let p_r = case.p_r();
+    let t_r = theory::reflected_temperature(case.shock.mach, case.gas.gamma, case.gas.t0);
+    let settings = FrontSettings {
+        phi0: bed.phi0,
+        mean_parcel_diameter: bed.mean_diameter,
+        p0,
+        p_r,
+        t_r,
+        velocity_floor: 0.05 * ((p_r - p0) / case.column.rho_p).sqrt(),
+    };
+    let context = Context {
+        case,
+        dir,
+        settings,
+    };
+    if case.output.vtk {
+        output::create_dir(&dir.join("vtk"))?;
+    }
+    let mut history_header: Vec<String> = HISTORY_FRONT.iter().map(|s| s.to_string()).collect();
+    history_header.extend(case.output.probes.iter().map(|&p| probe_column(p)));
+    history_header.extend(HISTORY_TOTALS.iter().map(|s| s.to_string()));
+    let history_header: Vec<&str> = history_header.iter().map(String::as_str).collect();
+    let mut out = Outputs {
+        profiles: CsvWriter::create(&dir.join("profiles.csv"), &PROFILE_HEADER)?,
+        history: CsvWriter::create(&dir.join("history.csv"), &history_header)?,
+        parcels: if case.output.parcels {
+            Some(CsvWriter::create(
+                &dir.join("parcels.csv"),
+                &crate::parcels::run::PARCELS_HEADER,
+            )?)
+        } else {
+            None
+        },
+        vtk: Vec::new(),
+        records: Vec::new(),
+        snapshots: Vec::new(),
+        seconds: 0.0,
+    };
+    context.snapshot(&sim, &mut out)?;
+    context.record(&sim, &mut out)?;
+    let initial_energy = sim.gas.totals().energy * sim.depth();
+    let initial_parcel_energy = sim.dem.energy();
+
+    let t_end = case.time.t_end;
+    let mut snapshot_times: Vec<f64> = case.output.times.clone();
+    snapshot_times.sort_by(f64::total_cmp);
+    snapshot_times.dedup();
+    let mut next_snapshot = 0;
+    let interval = case.output.history_interval;
+    let mut next_record = interval;
+    let margin_stop = case.initial.setup == Setup::ShockTube && case.time.stop_margin > 0.0;
+    let wall = case.tube_length() - case.time.stop_margin;
+    let scale = 1000.0 / t_end;
+    let mut progress = Progress::new(
+        case.time.steps.unwrap_or((t_end * scale).round() as u64),
+        &case.name,
+        ctx.quiet,
+    );
+    let solve_start = Instant::now();
+    let mut failure = None;
+    let mut stopped_by_front = false;
+    loop {
+        let t = sim.time();
+        let done = match case.time.steps {
+            Some(n) => sim.gas.steps() >= n,
+            None => t >= t_end * (1.0 - 1e-12),
+        };
+        if done {
+            break;
+        }
+        let mut dt = sim.stable_dt();
+        if case.time.steps.is_none() {
+            let target = snapshot_times
+                .get(next_snapshot)
+                .copied()
+                .unwrap_or(t_end)
+                .min(t_end);
+            if t + dt >= target - 1e-12 * target {
+                dt = target - t;
+            }
+        }
+        if let Err(e) = sim.step(dt) {
+            failure = Some(e);
+            break;
+        }
+        let t = sim.time();
+        if snapshot_times
+            .get(next_snapshot)
+            .is_some_and(|&ts| t >= ts * (1.0 - 1e-12))
+        {
+            next_snapshot += 1;
+            if t < t_end * (1.0 - 1e-12) {
+                context.snapshot(&sim, &mut out)?;
+            }
+        }
+        if t >= next_record * (1.0 - 1e-12) {
+            next_record += interval;
+            let front = context.record(&sim, &mut out)?;
+            if margin_stop && front.x_head >= wall {
+                stopped_by_front = true;
+                break;
+            }
+        }
+        progress.set(match case.time.steps {
+            Some(_) => sim.gas.steps(),
+            None => (t * scale).round() as u64,
+        });
+    }
+    progress.finish();
+    let solve_seconds = solve_start.elapsed().as_secs_f64() - out.seconds;
+    // The last good state is written whether or not the run finished.
+    let last = out.records.last().map(|r| r.t);
+    if last != Some(sim.time()) {
+        context.record(&sim, &mut out)?;
+    }
+    let final_front = context.snapshot(&sim, &mut out)?;
+    let Outputs {
+        profiles,
+        history,
+        parcels,
+        vtk,
+        records,
+        snapshots,
+        ..
+    } = out;
+    profiles.finish()?;
+    history.finish()?;
+    if let Some(p) = parcels {
+        p.finish()?;
+    }
+    if case.output.vtk {
+        pvd::write_parts(&dir.join("vtk").join("series.pvd"), &vtk)?;
+    }
+    if let Some(e) = failure {
+        return Err(setup::unstable(&e));
+    }
+    if case.output.plots {
+        super::plots::write_all(case, &snapshots, &records, dir)?;
+    }
+
+    let mut r = Map::new();
+    let n = sim.dem.parcels.len();
+    r.insert("dimension".into(), D.into());
+    r.insert("parcels".into(), n.into());
+    r.insert("cells".into(), sim.gas.grid().interior_len().into());
+    r.insert("threads".into(), rayon::current_num_threads().into());
+    r.insert("t_final".into(), json_number(sim.time()));
+    r.insert("stopped_by_front".into(), stopped_by_front.into());
+    r.insert("gas_steps".into(), sim.gas.steps().into());
+    r.insert("dem_steps".into(), sim.dem.steps.into());
+    r.insert("dt_dem_max".into(), json_number(sim.options().dem_dt));
+    r.insert("setup_seconds".into(), json_number(setup_seconds));
+    r.insert(
+        "settle_energy_residual".into(),
+        json_number(settle_residual),
+    );
+    r.insert("p_r".into(), json_number(p_r));
+    r.insert("T_r".into(), json_number(t_r));
+    results(case, &bed, &records, &final_front, &mut r);
+    let transfers = sim.transfers();
+    let gas_change = sim.gas.totals().energy * sim.depth() - initial_energy
+        + sim.gas.boundary_outflow().energy * sim.depth();
+    let parcel_change = sim.dem.energy() - initial_parcel_energy;
+    let mut budget = Map::new();
+    budget.insert("gas_change_with_outflow".into(), json_number(gas_change));
+    budget.insert(
+        "parcel_mechanical_change".into(),
+        json_number(parcel_change),
+    );
+    budget.insert(
+        "drag_work_on_parcels".into(),
+        json_number(transfers.drag_work),
+    );
+    budget.insert(
+        "pressure_work_on_parcels".into(),
+        json_number(transfers.pressure_work),
+    );
+    budget.insert(
+        "nozzling_energy_to_gas".into(),
+        json_number(transfers.nozzling),
+    );
+    budget.insert(
+        "contact_dissipation".into(),
+        json_number(transfers.drag_work + transfers.pressure_work - parcel_change),
+    );
+    budget.insert(
+        "gas_residual".into(),
+        json_number(gas_change + transfers.drag_work - transfers.nozzling),
+    );
+    r.insert("energy_budget".into(), Value::Object(budget));
+    let timing = sim.timing();
+    let mut t = Map::new();
+    for (name, seconds) in [
+        ("gas", timing.gas),
+        ("parcels", timing.parcels),
+        ("coupling", timing.coupling),
+        ("output", 0.0),
+    ] {
+        t.insert(name.into(), json_number(seconds));
+    }
+    r.insert("seconds".into(), Value::Object(t));
+    Ok(RunReport {
+        steps: sim.gas.steps(),
+        wall_seconds: solve_seconds,
+        seed: Some(case.initial.seed),
+        results: r,
+    })
+}
+
+/// The SPEC §3.5 results: steady-window averages beside their Eq 14/15/24 predictions
+/// (with Table 1's φ and with the measured ones) and the kinematics and momentum checks.
+fn results(
+    case: &CmpPicCase,
+    bed: &Bed,
+    records: &[Record],
+    last: &Front,
+    r: &mut Map<String, Value>,
+) {
+    let dem = case.dem_case();
+    let (p0, rho_p) = (case.gas.p0, case.column.rho_p);
+    let p_r = case.p_r();
+    let t_r = theory::reflected_temperature(case.shock.mach, case.gas.gamma, case.gas.t0);
+    let steady = Steady::of(records);
+    let get = |f: fn(&Steady) -> f64| steady.as_ref().map_or(f64::NAN, f);
+    let u_comp = get(|s| s.u_comp);
+    let v_cf = get(|s| s.v_cf);
+    let w_cf = get(|s| s.w_cf);
+    let phi_comp = get(|s| s.phi_comp);
+    let p_upstream = get(|s| s.p_upstream);
+    let phi_comp_3d = if phi_comp.is_finite() {
+        dem.phi_3d(phi_comp)
+    } else {
+        f64::NAN
+    };
+    r.insert("u_comp".into(), json_number(u_comp));
+    r.insert("V_CF".into(), json_number(v_cf));
+    r.insert("w_cf".into(), json_number(w_cf));
+    r.insert("w_cf_over_d_p".into(), json_number(w_cf / case.column.d_p));
+    r.insert(
+        "w_cf_over_d_parcel".into(),
+        json_number(w_cf / bed.mean_diameter),
+    );
+    r.insert(
+        "theta_plateau".into(),
+        json_number(get(|s| s.theta_plateau)),
+    );
+    r.insert("P_upstream_steady".into(), json_number(p_upstream));
+    r.insert(
+        "velocity_spike".into(),
+        json_number(get(|s| s.velocity_spike)),
+    );
+    r.insert(
+        "temperature_spike".into(),
+        json_number(get(|s| s.temperature_spike)),
+    );
+    r.insert("phi0_measured".into(), json_number(bed.phi0));
+    r.insert("phi_comp_measured".into(), json_number(phi_comp));
+    r.insert("phi0_3d".into(), json_number(bed.phi0_3d));
+    r.insert("phi_comp_3d".into(), json_number(phi_comp_3d));
+    r.insert("phi0_eff".into(), json_number(bed.phi0_eff));
+    let t_steady = get(|s| s.t_steady);
+    let p5 = theory::reflected_pressure(case.shock.mach, case.gas.gamma, p0);
+    let v_sc = theory::velocity_scale(
+        p5,
+        p0,
+        case.column.length,
+        case.gas.mu,
+        case.column.phi0,
+        case.column.d_p,
+    );
+    let t_sc = case.column.length / v_sc;
+    r.insert("t_steady".into(), json_number(t_steady));
+    r.insert("t_steady_scaled".into(), json_number(t_steady / t_sc));
+    r.insert(
+        "steady_settled".into(),
+        steady.as_ref().is_some_and(|s| s.settled).into(),
+    );
+    r.insert(
+        "steady_records".into(),
+        steady.as_ref().map_or(0, |s| s.records).into(),
+    );
+    r.insert("x_cf_final".into(), json_number(last.x_cf));
+    let predictions = |p: f64, phi0: f64, phi_c: f64| {
+        let mut m = Map::new();
+        m.insert("P".into(), json_number(p));
+        m.insert("phi0".into(), json_number(phi0));
+        m.insert("phi_comp".into(), json_number(phi_c));
+        m.insert(
+            "u_comp_eq14".into(),
+            json_number(theory::compacted_velocity(p, p0, rho_p, phi0, phi_c)),
+        );
+        m.insert(
+            "V_CF_eq15".into(),
+            json_number(theory::compaction_front_speed(p, p0, rho_p, phi0, phi_c)),
+        );
+        m.insert(
+            "theta_plateau_eq24_iso".into(),
+            json_number(theory::plateau_isothermal(phi0, phi_c, p0, p_r)),
+        );
+        m.insert(
+            "theta_plateau_eq24_noniso".into(),
+            json_number(theory::plateau_nonisothermal(
+                phi0,
+                phi_c,
+                p0,
+                p_r,
+                t_r,
+                case.gas.t0,
+            )),
+        );
+        Value::Object(m)
+    };
+    r.insert(
+        "predictions_table1".into(),
+        predictions(p_r, case.column.phi0, case.column.phi_comp),
+    );
+    r.insert(
+        "predictions_measured".into(),
+        predictions(p_upstream, bed.phi0_3d, phi_comp_3d),
+    );
+    let check = |measured: f64, expected: f64| {
+        let mut m = Map::new();
+        m.insert("measured".into(), json_number(measured));
+        m.insert("expected".into(), json_number(expected));
+        m.insert(
+            "rel_error".into(),
+            json_number((measured - expected) / expected),
+        );
+        Value::Object(m)
+    };
+    r.insert(
+        "check_kinematics".into(),
+        check(u_comp / v_cf, 1.0 - bed.phi0 / phi_comp),
+    );
+    r.insert(
+        "check_momentum".into(),
+        check(u_comp * v_cf, (p_upstream - p0) / (rho_p * bed.phi0_eff)),
+    );
+}

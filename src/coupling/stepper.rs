@@ -1,0 +1,535 @@
+//! The CMP-PIC stepper (SPEC §3.3): one gas step = deposit, DEM sub-cycles against the
+//! gas at tⁿ, then SSP-RK3 of the gas with the accumulated exchange as a constant source.
+//!
+//! Within a gas step each parcel's cloud-in-cell stencil, interpolated gas state, drag
+//! rate D_i and pressure-gradient acceleration are frozen at tⁿ (the gas is frozen and a
+//! parcel moves a few µm of a mm-sized cell); the slip in the drag acceleration
+//! D_i (ū_f,i − u_i) follows the parcel's velocity at every DEM kick. Each kick's impulse
+//! J_i = m_i τ D_i (ū_f,i − u_i) and work J_i·(u_before + u_after)/2 are summed per
+//! parcel and deposited to the gas with the same stencil: total momentum and energy of gas
+//! plus parcels are conserved to round-off (3D, or 2D with the identity map).
+
+// Vector components are written `for k in 0..D` across several arrays at once, the way
+// the equations read (as in `parcels`).
+#![allow(clippy::needless_range_loop)]
+
+use std::time::Instant;
+
+use crate::gas::{NonPhysical, Solver};
+use crate::parcels::store::contact_measure;
+use crate::parcels::{ExternalAcceleration, Instability, Parcels, Simulation};
+use crate::theory;
+
+use super::cic::{Stencil, smooth};
+use super::drag::{DragInput, DragKind, DragLaw, momentum_coefficient};
+use super::gradient::central_gradient;
+
+/// How the deposited solid fraction becomes the gas's porosity.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum PorosityMap {
+    /// ε = 1 − φ.
+    Identity,
+    /// Eq. 21 with its knee ε_k (SPEC §1): 2D area porosity → 3D-equivalent porosity.
+    Eq21 {
+        /// ε_k.
+        knee: f64,
+    },
+}
+
+impl PorosityMap {
+    /// ε from a deposited solid fraction φ (clamped to [0, 1] first).
+    pub fn porosity(self, solid_fraction: f64) -> f64 {
+        let e = (1.0 - solid_fraction).clamp(0.0, 1.0);
+        match self {
+            Self::Identity => e,
+            Self::Eq21 { knee } => theory::porosity_3d_from_2d(e, knee),
+        }
+    }
+}
+
+/// The coupling choices of a run (`[coupling]`, SPEC §3.3).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CouplingOptions {
+    pub drag_law: DragKind,
+    /// Per-cell exact relaxation of the slip over the gas step (`coupling.drag = "implicit"`).
+    pub implicit_drag: bool,
+    /// Energy nozzling −P(ε^{n+1} − εⁿ)/Δt instead of the paper's P ū_p·∇ε.
+    pub pdv: bool,
+    pub map: PorosityMap,
+    /// 1-2-1 smoothing passes of the deposited solid fraction.
+    pub smoothing: usize,
+    /// The −∇P/ρ_p force on the parcels.
+    pub pressure_gradient: bool,
+    /// Floor of ε.
+    pub min_porosity: f64,
+    /// In 2D, scale the gas's share of the exchange by the 3D-equivalent solid fraction
+    /// (SPEC §3.3); off in 3D where the two forms coincide.
+    pub normalise: bool,
+    /// Gas viscosity μ (Pa s).
+    pub viscosity: f64,
+    /// Particle material density ρ_p (kg/m³).
+    pub particle_density: f64,
+    /// Largest DEM step (s): a gas step is split into ⌈Δt_gas / this⌉ equal sub-steps.
+    pub dem_dt: f64,
+}
+
+/// What a parcel carries through one gas step (indexed by parcel id).
+#[derive(Clone, Copy, Debug)]
+struct Frozen<const D: usize> {
+    stencil: Stencil,
+    /// Drag rate D_i (1/s), or D_i times the implicit relaxation factor.
+    drag_rate: f64,
+    /// ū_f,i (m/s).
+    gas_velocity: [f64; D],
+    /// −∇P/ρ_p at the parcel (m/s²).
+    pressure_acceleration: [f64; D],
+    /// Σ of this step's drag impulses (N s).
+    impulse: [f64; D],
+    /// Σ of this step's drag work (J).
+    work: f64,
+    /// Σ of this step's pressure-gradient work (J).
+    pressure_work: f64,
+}
+
+impl<const D: usize> Default for Frozen<D> {
+    fn default() -> Self {
+        Self {
+            stencil: Stencil::default(),
+            drag_rate: 0.0,
+            gas_velocity: [0.0; D],
+            pressure_acceleration: [0.0; D],
+            impulse: [0.0; D],
+            work: 0.0,
+            pressure_work: 0.0,
+        }
+    }
+}
+
+/// Cumulative energy transfers since t = 0 (J; per unit depth × the equivalent depth in 2D).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct EnergyTransfers {
+    /// Work of the drag on the parcels (the gas loses it).
+    pub drag_work: f64,
+    /// Work of −∇P/ρ_p on the parcels.
+    pub pressure_work: f64,
+    /// Energy the nozzling term added to the gas (paper's form or pdv), at tⁿ pressures.
+    pub nozzling: f64,
+}
+
+/// Wall-clock seconds spent in each part of the coupled step since the start.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Timing {
+    /// Gas: CFL and SSP-RK3.
+    pub gas: f64,
+    /// DEM sub-cycles (contacts, Verlet, the drag kicks).
+    pub parcels: f64,
+    /// Deposition, interpolation, drag rates, exchange sources.
+    pub coupling: f64,
+}
+
+/// The DEM hook of one gas step: applies the frozen drag and pressure gradient at every
+/// evaluation and sums each kick's impulse and work.
+struct Kicks<'a, const D: usize> {
+    frozen: &'a mut [Frozen<D>],
+    /// Evaluation counter within the step (0 ..= substeps).
+    call: u64,
+    substeps: u64,
+    h: f64,
+}
+
+impl<const D: usize> ExternalAcceleration<D> for Kicks<'_, D> {
+    fn add(&mut self, parcels: &Parcels<D>, _time: f64, acceleration: &mut [[f64; D]]) {
+        // Evaluation j is used by the kicks that follow it: h/2 for the first and the last
+        // of the step, h (two merged half kicks) between.
+        let tau = if self.call == 0 || self.call == self.substeps {
+            0.5 * self.h
+        } else {
+            self.h
+        };
+        self.call += 1;
+        for (i, a) in acceleration.iter_mut().enumerate() {
+            let f = &mut self.frozen[parcels.id[i] as usize];
+            let v = parcels.velocity[i];
+            let m = parcels.mass[i];
+            let mut impulse = [0.0; D];
+            for k in 0..D {
+                let drag = f.drag_rate * (f.gas_velocity[k] - v[k]);
+                a[k] += drag + f.pressure_acceleration[k];
+                impulse[k] = m * tau * drag;
+            }
+            let mut work = 0.0;
+            let mut pressure_work = 0.0;
+            for k in 0..D {
+                let mean = v[k] + 0.5 * tau * a[k];
+                work += impulse[k] * mean;
+                pressure_work += m * tau * f.pressure_acceleration[k] * mean;
+                f.impulse[k] += impulse[k];
+            }
+            f.work += work;
+            f.pressure_work += pressure_work;
+        }
+    }
+}
+
+/// Gas and parcels coupled four-way.
+pub struct CoupledSimulation<const D: usize> {
+    pub gas: Solver<D>,
+    pub dem: Simulation<D>,
+    options: CouplingOptions,
+    periodic: [bool; D],
+    /// Deposited solid fraction φ_c in the run's geometry (stored cells).
+    solid: Vec<f64>,
+    /// Σ_i w_ic m_i (kg).
+    parcel_mass: Vec<f64>,
+    /// Σ_i w_ic m_i u_i (kg m/s).
+    parcel_momentum: [Vec<f64>; D],
+    /// Gas depth the parcels' mass stands for in 2D (m); 1 in 3D (SPEC §3.3 normalisation).
+    depth: f64,
+    frozen: Vec<Frozen<D>>,
+    gradient: [Vec<f64>; D],
+    scratch: Vec<f64>,
+    transfers: EnergyTransfers,
+    timing: Timing,
+}
+
+/// A coupled step failed: the gas went non-physical or the DEM unstable.
+#[derive(Debug, Clone)]
+pub enum StepError {
+    Gas(NonPhysical),
+    Parcels(Instability),
+}
+
+impl<const D: usize> CoupledSimulation<D> {
+    /// Couples a gas solver and a DEM simulation; deposits the parcels and gives the gas
+    /// their porosity, keeping its primitive state (ρ, u, P).
+    pub fn new(
+        gas: Solver<D>,
+        dem: Simulation<D>,
+        options: CouplingOptions,
+        periodic: [bool; D],
+    ) -> Result<Self, StepError> {
+        let len = gas.grid().padded_len();
+        let n = dem.parcels.len();
+        let mut sim = Self {
+            gas,
+            dem,
+            options,
+            periodic,
+            solid: vec![0.0; len],
+            parcel_mass: vec![0.0; len],
+            parcel_momentum: std::array::from_fn(|_| vec![0.0; len]),
+            depth: 1.0,
+            frozen: vec![Frozen::default(); n],
+            gradient: std::array::from_fn(|_| vec![0.0; len]),
+            scratch: Vec::new(),
+            transfers: EnergyTransfers::default(),
+            timing: Timing::default(),
+        };
+        let eps = sim.deposit();
+        sim.gas.set_initial_porosity(eps).map_err(StepError::Gas)?;
+        if D == 2 && options.normalise {
+            let solid_volume: f64 = sim
+                .gas
+                .grid()
+                .interior_indices()
+                .map(|c| 1.0 - sim.gas.porosity().eps[c])
+                .sum::<f64>()
+                * sim.gas.grid().cell_volume();
+            let mass: f64 = sim.dem.parcels.mass.iter().sum();
+            if solid_volume > 0.0 {
+                sim.depth = mass / (options.particle_density * solid_volume);
+            }
+        }
+        Ok(sim)
+    }
+
+    /// The coupling options.
+    pub fn options(&self) -> &CouplingOptions {
+        &self.options
+    }
+
+    /// Time (s).
+    pub fn time(&self) -> f64 {
+        self.gas.time()
+    }
+
+    /// Gas depth (m) that converts 2D per-unit-depth gas totals into the parcels' units.
+    pub fn depth(&self) -> f64 {
+        self.depth
+    }
+
+    /// Deposited solid fraction per stored cell, in the run's geometry.
+    pub fn solid_fraction(&self) -> &[f64] {
+        &self.solid
+    }
+
+    /// Σ_i w_ic m_i per stored cell at the current positions (kg).
+    pub fn parcel_mass(&self) -> &[f64] {
+        &self.parcel_mass
+    }
+
+    /// Σ_i w_ic m_i u_i per axis and stored cell at the current positions (kg m/s).
+    pub fn parcel_momentum(&self) -> &[Vec<f64>; D] {
+        &self.parcel_momentum
+    }
+
+    /// Where the wall-clock time went.
+    pub fn timing(&self) -> Timing {
+        self.timing
+    }
+
+    /// Cumulative energy transfers.
+    pub fn transfers(&self) -> EnergyTransfers {
+        self.transfers
+    }
+
+    /// Total x-momentum of the gas, in the parcels' units (kg m/s).
+    pub fn gas_momentum(&self) -> [f64; D] {
+        self.gas.totals().momentum.map(|m| m * self.depth)
+    }
+
+    /// Deposits the parcels at their current positions: fills `solid`, `parcel_mass`,
+    /// `parcel_momentum` and each parcel's stencil; returns the porosity the gas sees.
+    fn deposit(&mut self) -> Vec<f64> {
+        let grid = self.gas.grid();
+        let volume = grid.cell_volume();
+        for f in [&mut self.solid, &mut self.parcel_mass]
+            .into_iter()
+            .chain(self.parcel_momentum.iter_mut())
+        {
+            f.iter_mut().for_each(|v| *v = 0.0);
+        }
+        let p = &self.dem.parcels;
+        for i in 0..p.len() {
+            let stencil = Stencil::new(grid, self.periodic, p.position[i]);
+            stencil.deposit(
+                &mut self.solid,
+                contact_measure::<D>(p.diameter[i]) / volume,
+            );
+            stencil.deposit(&mut self.parcel_mass, p.mass[i]);
+            for k in 0..D {
+                stencil.deposit(&mut self.parcel_momentum[k], p.mass[i] * p.velocity[i][k]);
+            }
+            self.frozen[p.id[i] as usize].stencil = stencil;
+        }
+        for _ in 0..self.options.smoothing {
+            smooth(grid, self.periodic, &mut self.solid, &mut self.scratch);
+        }
+        let mut eps = vec![1.0; grid.padded_len()];
+        for c in grid.interior_indices() {
+            eps[c] = self
+                .options
+                .map
+                .porosity(self.solid[c])
+                .max(self.options.min_porosity);
+        }
+        eps
+    }
+
+    /// Freezes each parcel's gas state, drag rate and pressure-gradient acceleration at tⁿ
+    /// and returns the drag time-step limit 0.5 min_c ε_c ρ_f,c / β_c (∞ without parcels).
+    fn freeze(&mut self) -> f64 {
+        let grid = self.gas.grid();
+        let prim = self.gas.primitives();
+        let eps = &self.gas.porosity().eps;
+        if self.options.pressure_gradient {
+            central_gradient(grid, self.periodic, &prim.p, &mut self.gradient);
+        }
+        let p = &self.dem.parcels;
+        let o = &self.options;
+        // Σ_i w m D per cell, for β_c
+        let rate_sum = &mut self.scratch;
+        rate_sum.clear();
+        rate_sum.resize(grid.padded_len(), 0.0);
+        for i in 0..p.len() {
+            let f = &mut self.frozen[p.id[i] as usize];
+            let s = &f.stencil;
+            let mut slip2 = 0.0;
+            for k in 0..D {
+                f.gas_velocity[k] = s.interpolate(&prim.u[k]);
+                let slip = f.gas_velocity[k] - p.velocity[i][k];
+                slip2 += slip * slip;
+                f.pressure_acceleration[k] = if o.pressure_gradient {
+                    -s.interpolate(&self.gradient[k]) / o.particle_density
+                } else {
+                    0.0
+                };
+            }
+            f.drag_rate = o.drag_law.rate(&DragInput {
+                porosity: s.interpolate(eps),
+                gas_density: s.interpolate(&prim.rho),
+                slip_speed: slip2.sqrt(),
+                viscosity: o.viscosity,
+                particle_diameter: p.particle_diameter[i],
+                particle_density: o.particle_density,
+            });
+            f.impulse = [0.0; D];
+            f.work = 0.0;
+            f.pressure_work = 0.0;
+            s.deposit(rate_sum, p.mass[i] * f.drag_rate);
+        }
+        let mut limit = f64::INFINITY;
+        for c in grid.interior_indices() {
+            if self.parcel_mass[c] > 0.0 {
+                let mean_rate = rate_sum[c] / self.parcel_mass[c];
+                let beta = momentum_coefficient(mean_rate, eps[c], o.particle_density);
+                if beta > 0.0 {
+                    limit = limit.min(0.5 * eps[c] * prim.rho[c] / beta);
+                }
+            }
+        }
+        limit
+    }
+
+    /// Implicit drag: scales each parcel's D by its cells' relaxation factor
+    /// (1 − e^{−λΔt})/(λΔt), λ = β/(ερ_f) + D̄, the exact decay of the cell's slip with frozen D.
+    fn relax(&mut self, dt: f64) {
+        let grid = self.gas.grid();
+        let prim = self.gas.primitives();
+        let eps = &self.gas.porosity().eps;
+        let rate_sum = &mut self.scratch;
+        let factor = rate_sum; // reuse in place: Σ w m D → factor
+        for c in grid.interior_indices() {
+            factor[c] = if self.parcel_mass[c] > 0.0 {
+                let mean_rate = factor[c] / self.parcel_mass[c];
+                let beta = momentum_coefficient(mean_rate, eps[c], self.options.particle_density);
+                let lambda = (beta / (eps[c] * prim.rho[c]) + mean_rate) * dt;
+                if lambda > 1e-12 {
+                    -(-lambda).exp_m1() / lambda
+                } else {
+                    1.0
+                }
+            } else {
+                1.0
+            };
+        }
+        let p = &self.dem.parcels;
+        for i in 0..p.len() {
+            let f = &mut self.frozen[p.id[i] as usize];
+            f.drag_rate *= f.stencil.interpolate(factor);
+        }
+    }
+
+    /// The largest gas step: CFL, and the drag limit unless the drag is implicit.
+    /// Call [`CoupledSimulation::step`] with at most this.
+    pub fn stable_dt(&mut self) -> f64 {
+        let start = Instant::now();
+        let limit = self.freeze();
+        let frozen = Instant::now();
+        let cfl = self.gas.stable_dt();
+        self.timing.coupling += (frozen - start).as_secs_f64();
+        self.timing.gas += frozen.elapsed().as_secs_f64();
+        if self.options.implicit_drag {
+            cfl
+        } else {
+            cfl.min(limit)
+        }
+    }
+
+    /// One coupled step of length `dt` (≤ [`CoupledSimulation::stable_dt`], which must have
+    /// been called since the last step: it freezes the parcels' gas state).
+    pub fn step(&mut self, dt: f64) -> Result<(), StepError> {
+        let start = Instant::now();
+        if self.options.implicit_drag {
+            self.relax(dt);
+        }
+        // (2) DEM sub-cycles against the gas at tⁿ
+        let substeps = (dt / self.options.dem_dt).ceil().max(1.0) as u64;
+        let h = dt / substeps as f64;
+        self.dem.dt = h;
+        self.dem.refresh_forces();
+        let mut kicks = Kicks {
+            frozen: &mut self.frozen,
+            call: 0,
+            substeps,
+            h,
+        };
+        let dem_start = Instant::now();
+        self.dem
+            .advance(substeps, &mut kicks)
+            .map_err(StepError::Parcels)?;
+        let exchange_start = Instant::now();
+        self.timing.coupling += (dem_start - start).as_secs_f64();
+        self.timing.parcels += (exchange_start - dem_start).as_secs_f64();
+        // (3) the exchange as a constant source of the gas step, deposited with the
+        // stencils of tⁿ where the drag was evaluated
+        let grid = self.gas.grid().clone();
+        let len = grid.padded_len();
+        let volume = grid.cell_volume();
+        let mut momentum: [Vec<f64>; D] = std::array::from_fn(|_| vec![0.0; len]);
+        let mut energy = vec![0.0; len];
+        let mut step_work = 0.0;
+        let mut step_pressure_work = 0.0;
+        for f in &self.frozen {
+            for k in 0..D {
+                f.stencil.deposit(&mut momentum[k], -f.impulse[k]);
+            }
+            f.stencil.deposit(&mut energy, -f.work);
+            step_work += f.work;
+            step_pressure_work += f.pressure_work;
+        }
+        let normalise = D == 2 && self.options.normalise;
+        let rho_p = self.options.particle_density;
+        let inv_dt = 1.0 / dt;
+        let eps_old = self.gas.porosity().eps.clone();
+        let mut mean_velocity: [Vec<f64>; D] = std::array::from_fn(|_| vec![0.0; len]);
+        let mut nozzling = 0.0;
+        let prim = self.gas.primitives();
+        let gradient = &self.gas.porosity().gradient;
+        for c in grid.interior_indices() {
+            let mass = self.parcel_mass[c];
+            let scale = if normalise {
+                if mass > 0.0 {
+                    (1.0 - eps_old[c]) * rho_p / mass
+                } else {
+                    0.0
+                }
+            } else {
+                1.0 / volume
+            } * inv_dt;
+            for m in momentum.iter_mut() {
+                m[c] *= scale;
+            }
+            energy[c] *= scale;
+            if !self.options.pdv && mass > 0.0 {
+                for k in 0..D {
+                    let u = self.parcel_momentum[k][c] / mass;
+                    mean_velocity[k][c] = u;
+                    nozzling += prim.p[c] * u * gradient[k][c];
+                }
+            }
+        }
+        let eps_new = if self.options.pdv {
+            let eps_new = self.deposit();
+            let prim = self.gas.primitives();
+            for c in grid.interior_indices() {
+                let source = -prim.p[c] * (eps_new[c] - eps_old[c]) * inv_dt;
+                energy[c] += source;
+                nozzling += source;
+            }
+            Some(eps_new)
+        } else {
+            None
+        };
+        self.transfers.drag_work += step_work;
+        self.transfers.pressure_work += step_pressure_work;
+        self.transfers.nozzling += nozzling * volume * dt * self.depth;
+        let sources = self.gas.sources_mut();
+        sources.momentum = momentum;
+        sources.energy = energy;
+        sources.particle_velocity = mean_velocity;
+        let gas_start = Instant::now();
+        self.gas.step(dt).map_err(StepError::Gas)?;
+        let deposit_start = Instant::now();
+        // (1) of the next step: deposit at t^{n+1}
+        let eps = match eps_new {
+            Some(eps) => eps,
+            None => self.deposit(),
+        };
+        let result = self.gas.set_porosity(eps).map_err(StepError::Gas);
+        self.timing.gas += (deposit_start - gas_start).as_secs_f64();
+        self.timing.coupling +=
+            (gas_start - exchange_start).as_secs_f64() + deposit_start.elapsed().as_secs_f64();
+        result
+    }
+}
