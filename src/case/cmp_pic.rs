@@ -181,6 +181,8 @@ pub enum DragIntegration {
     Explicit,
     /// Per-cell exact relaxation of the slip with frozen D (no drag limit).
     Implicit,
+    /// No drag at all (tests of the porosity coupling alone).
+    Off,
 }
 
 /// `coupling.energy_nozzling`: the energy source of the porosity field.
@@ -217,6 +219,8 @@ pub struct Coupling {
     pub pressure_gradient: bool,
     /// Smallest ε the gas is given (deposits denser than 1 − this are clipped).
     pub min_porosity: f64,
+    /// Hold the parcels fixed (a rigid bed): no DEM, the gas still feels their drag.
+    pub frozen_bed: bool,
 }
 
 impl Default for Coupling {
@@ -229,6 +233,7 @@ impl Default for Coupling {
             smoothing: 0,
             pressure_gradient: true,
             min_porosity: 0.1,
+            frozen_bed: false,
         }
     }
 }
@@ -263,25 +268,37 @@ impl Default for Boundary {
     }
 }
 
-/// `initial.setup`.
+/// `initial.parcels`: how the column is filled.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
-pub enum Setup {
-    /// The paper's case: a packed column, a shock `shock.offset` upstream of its face.
-    ShockTube,
-    /// One parcel of diameter d_min at every cell centre of the column, gas at P0, T0:
-    /// with periodic ends, the closed box of SPEC §3.3's conservation test.
+pub enum Arrangement {
+    /// A packing by radius expansion at the column's target fraction, let settle.
+    Packing,
+    /// One parcel of diameter d_min at every cell centre of the column (uniform ε across
+    /// the span; with periodic ends, the closed box of SPEC §3.3's conservation test).
     Lattice,
+}
+
+/// `initial.gas`: what the gas does at t = 0.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum GasStart {
+    /// A shock of Mach `shock.mach` at `shock.offset` upstream of the column face, moving
+    /// into gas at P0, T0 at rest (the paper's case).
+    Shock,
+    /// P0, T0 everywhere, moving at `initial.gas_velocity` along x.
+    Uniform,
 }
 
 /// `[initial]`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Initial {
-    pub setup: Setup,
+    pub parcels: Arrangement,
+    pub gas: GasStart,
     /// Seed of the packing.
     pub seed: u64,
-    /// Lattice: gas velocity along x (m/s).
+    /// Uniform gas: velocity along x (m/s).
     pub gas_velocity: f64,
     /// Lattice: parcel velocity along x (m/s).
     pub parcel_velocity: f64,
@@ -290,7 +307,8 @@ pub struct Initial {
 impl Default for Initial {
     fn default() -> Self {
         Initial {
-            setup: Setup::ShockTube,
+            parcels: Arrangement::Packing,
+            gas: GasStart::Shock,
             seed: 1,
             gas_velocity: 0.0,
             parcel_velocity: 0.0,
@@ -478,7 +496,7 @@ impl Validate for CmpPicCase {
             ));
         }
         let mut dem = self.dem_case();
-        if self.initial.setup == Setup::Lattice {
+        if self.initial.parcels == Arrangement::Lattice {
             dem.initial.setup = dem::Setup::Collision;
             dem.initial.speed = 1.0;
             dem.boundary.x = dem::XBoundary::Walls;
@@ -533,7 +551,7 @@ impl Validate for CmpPicCase {
                 ),
             ));
         }
-        if self.initial.setup == Setup::ShockTube {
+        if self.initial.gas == GasStart::Shock {
             if periodic {
                 return Err(Invalid::new(
                     "boundary.upstream",

@@ -7,7 +7,7 @@ use std::time::Instant;
 
 use serde_json::{Map, Value};
 
-use crate::case::cmp_pic::{CmpPicCase, Setup};
+use crate::case::cmp_pic::{CmpPicCase, GasStart};
 use crate::error::Result;
 use crate::output::csv::{CsvWriter, format_number};
 use crate::output::progress::Progress;
@@ -269,7 +269,7 @@ fn run_in<const D: usize>(case: &CmpPicCase, ctx: &RunContext) -> Result<RunRepo
     let mut next_snapshot = 0;
     let interval = case.output.history_interval;
     let mut next_record = interval;
-    let margin_stop = case.initial.setup == Setup::ShockTube && case.time.stop_margin > 0.0;
+    let margin_stop = case.initial.gas == GasStart::Shock && case.time.stop_margin > 0.0;
     let wall = case.tube_length() - case.time.stop_margin;
     let scale = 1000.0 / t_end;
     let mut progress = Progress::new(

@@ -1,8 +1,8 @@
 //! Builds a coupled simulation from a validated `model = "cmp-pic"` case (SPEC §3.4).
 
 use crate::case::cmp_pic::{
-    CmpPicCase, DragIntegration, DragLawName, EndKind, EnergyNozzling, PorosityMap as MapName,
-    Setup,
+    Arrangement, CmpPicCase, DragIntegration, DragLawName, EndKind, EnergyNozzling, GasStart,
+    PorosityMap as MapName,
 };
 use crate::case::gas::{ReconstructionName, RiemannName};
 use crate::error::{Error, Result};
@@ -80,15 +80,15 @@ pub fn parcels<const D: usize>(case: &CmpPicCase) -> Result<(Parcels<D>, Domain<
     });
     let domain = Domain::with_walls(extent, periodic(case));
     let x0 = case.column_start();
-    match case.initial.setup {
-        Setup::ShockTube => {
+    match case.initial.parcels {
+        Arrangement::Packing => {
             let (mut parcels, _) = crate::parcels::run::initial_state::<D>(&case.dem_case())?;
             for x in parcels.position.iter_mut() {
                 x[0] += x0;
             }
             Ok((parcels, domain))
         }
-        Setup::Lattice => {
+        Arrangement::Lattice => {
             let c = &case.column;
             let dx = case.grid.dx;
             let mut counts: [usize; D] = std::array::from_fn(|k| case.cells()[k]);
@@ -122,7 +122,7 @@ fn gas_solver<const D: usize>(case: &CmpPicCase) -> Result<Solver<D>> {
     let grid = grid::<D>(case);
     let ahead = ambient(case);
     let behind = post_shock(&gas, case.shock.mach, ahead);
-    let lattice = case.initial.setup == Setup::Lattice;
+    let uniform = case.initial.gas == GasStart::Uniform;
     let shock_at = case.column_start() - case.shock.offset;
     let end = |kind: EndKind| match kind {
         EndKind::Transmissive => Boundary::Transmissive,
@@ -150,7 +150,7 @@ fn gas_solver<const D: usize>(case: &CmpPicCase) -> Result<Solver<D>> {
         }),
     };
     let porosity = Porosity::new(&grid, &boundaries, |_| 1.0);
-    let reference = if lattice { ahead } else { behind };
+    let reference = if uniform { ahead } else { behind };
     let scales = Scales {
         rho: reference.rho,
         velocity: gas.sound_speed(reference.rho, reference.p),
@@ -171,7 +171,7 @@ fn gas_solver<const D: usize>(case: &CmpPicCase) -> Result<Solver<D>> {
     let dx = grid.dx[0];
     let gas_velocity = case.initial.gas_velocity;
     Solver::new(grid, gas, numerics, boundaries, porosity, scales, |x| {
-        if lattice {
+        if uniform {
             Slab {
                 u: gas_velocity,
                 ..ahead
@@ -209,6 +209,8 @@ pub fn options(case: &CmpPicCase, dem_dt: f64) -> CouplingOptions {
             DragLawName::Gidaspow => DragKind::Gidaspow,
         },
         implicit_drag: k.drag == DragIntegration::Implicit,
+        drag: k.drag != DragIntegration::Off,
+        frozen_bed: k.frozen_bed,
         pdv: k.energy_nozzling == EnergyNozzling::Pdv,
         map: match (k.porosity_map, case.column.dimension) {
             (MapName::Eq21, 2) => PorosityMap::Eq21 {
@@ -268,9 +270,9 @@ pub fn simulation<const D: usize>(case: &CmpPicCase) -> Result<(CoupledSimulatio
     let law = contact_law(case);
     let dem_dt = case.numerics.dt_fraction * smallest_contact_time(&parcels.mass, &law);
     let mut dem = Simulation::new(parcels, domain, law, dem_dt, case.numerics.skin);
-    let residual = match case.initial.setup {
-        Setup::ShockTube => quench(&mut dem)?,
-        Setup::Lattice => 0.0,
+    let residual = match case.initial.parcels {
+        Arrangement::Packing => quench(&mut dem)?,
+        Arrangement::Lattice => 0.0,
     };
     let gas = gas_solver::<D>(case)?;
     let sim = CoupledSimulation::new(gas, dem, options(case, dem_dt), periodic(case))

@@ -53,6 +53,10 @@ pub struct CouplingOptions {
     pub drag_law: DragKind,
     /// Per-cell exact relaxation of the slip over the gas step (`coupling.drag = "implicit"`).
     pub implicit_drag: bool,
+    /// Drag at all (`coupling.drag = "off"` turns it off).
+    pub drag: bool,
+    /// Parcels held fixed: no DEM sub-cycles; the gas still feels their drag.
+    pub frozen_bed: bool,
     /// Energy nozzling −P(ε^{n+1} − εⁿ)/Δt instead of the paper's P ū_p·∇ε.
     pub pdv: bool,
     pub map: PorosityMap,
@@ -355,14 +359,18 @@ impl<const D: usize> CoupledSimulation<D> {
                     0.0
                 };
             }
-            f.drag_rate = o.drag_law.rate(&DragInput {
-                porosity: s.interpolate(eps),
-                gas_density: s.interpolate(&prim.rho),
-                slip_speed: slip2.sqrt(),
-                viscosity: o.viscosity,
-                particle_diameter: p.particle_diameter[i],
-                particle_density: o.particle_density,
-            });
+            f.drag_rate = if o.drag {
+                o.drag_law.rate(&DragInput {
+                    porosity: s.interpolate(eps),
+                    gas_density: s.interpolate(&prim.rho),
+                    slip_speed: slip2.sqrt(),
+                    viscosity: o.viscosity,
+                    particle_diameter: p.particle_diameter[i],
+                    particle_density: o.particle_density,
+                })
+            } else {
+                0.0
+            };
             f.impulse = [0.0; D];
             f.work = 0.0;
             f.pressure_work = 0.0;
@@ -433,21 +441,31 @@ impl<const D: usize> CoupledSimulation<D> {
         if self.options.implicit_drag {
             self.relax(dt);
         }
-        // (2) DEM sub-cycles against the gas at tⁿ
-        let substeps = (dt / self.options.dem_dt).ceil().max(1.0) as u64;
-        let h = dt / substeps as f64;
-        self.dem.dt = h;
-        self.dem.refresh_forces();
-        let mut kicks = Kicks {
-            frozen: &mut self.frozen,
-            call: 0,
-            substeps,
-            h,
-        };
+        // (2) DEM sub-cycles against the gas at tⁿ (a frozen bed only takes the drag impulse)
         let dem_start = Instant::now();
-        self.dem
-            .advance(substeps, &mut kicks)
-            .map_err(StepError::Parcels)?;
+        if self.options.frozen_bed {
+            let p = &self.dem.parcels;
+            for i in 0..p.len() {
+                let f = &mut self.frozen[p.id[i] as usize];
+                for k in 0..D {
+                    f.impulse[k] = p.mass[i] * dt * f.drag_rate * f.gas_velocity[k];
+                }
+            }
+        } else {
+            let substeps = (dt / self.options.dem_dt).ceil().max(1.0) as u64;
+            let h = dt / substeps as f64;
+            self.dem.dt = h;
+            self.dem.refresh_forces();
+            let mut kicks = Kicks {
+                frozen: &mut self.frozen,
+                call: 0,
+                substeps,
+                h,
+            };
+            self.dem
+                .advance(substeps, &mut kicks)
+                .map_err(StepError::Parcels)?;
+        }
         let exchange_start = Instant::now();
         self.timing.coupling += (dem_start - start).as_secs_f64();
         self.timing.parcels += (exchange_start - dem_start).as_secs_f64();

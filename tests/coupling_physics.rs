@@ -1,0 +1,274 @@
+//! CMP-PIC against conservation laws and analytical limits (SPEC §3.3): the closed box, the
+//! bed at rest, a parcel relaxing in a stream, a shock through a frozen bed against the 1D
+//! gas solver, and the kinematics and momentum checks of the quick shock-tube case.
+
+mod common;
+
+use shockbed::case::{Case, CmpPicCase};
+use shockbed::coupling::setup;
+use shockbed::coupling::stepper::CoupledSimulation;
+
+fn cmp_pic(name: &str, overrides: &[&str]) -> CmpPicCase {
+    match common::builtin_case(name, overrides) {
+        Case::CmpPic(c) => c,
+        other => panic!("{name} is a {} case", other.model()),
+    }
+}
+
+/// Steps to exactly `t_end`.
+fn run_to<const D: usize>(sim: &mut CoupledSimulation<D>, t_end: f64) {
+    while sim.time() < t_end * (1.0 - 1e-14) {
+        let dt = sim.stable_dt().min(t_end - sim.time());
+        sim.step(dt).unwrap();
+    }
+}
+
+fn column(csv: &str, name: &str) -> Vec<f64> {
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let k = header.iter().position(|h| *h == name).unwrap();
+    lines
+        .map(|l| l.split(',').nth(k).unwrap().parse().unwrap())
+        .collect()
+}
+
+#[test]
+fn closed_box_conserves_momentum_and_energy_to_round_off() {
+    let dir = common::temp_dir("closed-box");
+    let status = std::process::Command::new(env!("CARGO_BIN_EXE_shockbed"))
+        .args([
+            "run",
+            "--case",
+            "validation/cmp-pic-closed-box",
+            "--quiet",
+            "--out",
+        ])
+        .arg(&dir)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let history = std::fs::read_to_string(dir.join("history.csv")).unwrap();
+    let (gas, parcels, total, energy) = (
+        column(&history, "momentum_gas"),
+        column(&history, "momentum_parcels"),
+        column(&history, "momentum_total"),
+        column(&history, "energy_total"),
+    );
+    assert!(total.len() > 50, "{} records", total.len());
+    // the drag hands most of the gas's momentum to the (heavier) discs: a real exchange
+    assert!(parcels.last().unwrap() > &(0.9 * gas[0]), "{parcels:?}");
+    for (m, e) in total.iter().zip(&energy) {
+        assert!(
+            (m - total[0]).abs() <= 1e-12 * total[0].abs(),
+            "{m} vs {}",
+            total[0]
+        );
+        // the kinetic energy lost by the gas (2e-4 of its total) returns as heat
+        assert!(
+            (e - energy[0]).abs() <= 1e-12 * energy[0].abs(),
+            "{e} vs {}",
+            energy[0]
+        );
+    }
+}
+
+#[test]
+fn frozen_packed_bed_in_gas_at_rest_stays_at_rest() {
+    let case = cmp_pic(
+        "cmp-pic/C-1.56-0.5-quick",
+        &[
+            "initial.gas=\"uniform\"",
+            "coupling.frozen_bed=true",
+            "column.length=0.03",
+            "column.upstream=0.005",
+            "output.probes=[0.0]",
+        ],
+    );
+    let mut sim = setup::simulation::<2>(&case).unwrap().0;
+    let eps = &sim.gas.porosity().eps;
+    let grid = sim.gas.grid().clone();
+    let spread = grid
+        .interior_indices()
+        .map(|c| eps[c])
+        .fold((1.0f64, 0.0f64), |(lo, hi), e| (lo.min(e), hi.max(e)));
+    assert!(spread.0 < 0.5 && spread.1 == 1.0, "ε spans {spread:?}");
+    for _ in 0..300 {
+        let dt = sim.stable_dt();
+        sim.step(dt).unwrap();
+    }
+    let prim = sim.gas.primitives();
+    let u_max = grid
+        .interior_indices()
+        .flat_map(|c| prim.u.iter().map(move |u| u[c].abs()))
+        .fold(0.0, f64::max);
+    let p_dev = grid
+        .interior_indices()
+        .map(|c| (prim.p[c] / case.gas.p0 - 1.0).abs())
+        .fold(0.0, f64::max);
+    // an ε reconstructed on each side instead of shared faces drives ~100 m/s here
+    assert!(u_max < 1e-6, "spurious gas velocity {u_max} m/s");
+    assert!(p_dev < 1e-9, "pressure deviation {p_dev}");
+}
+
+#[test]
+fn parcels_in_a_uniform_stream_relax_with_the_stokes_time() {
+    // 3D periodic 5 mm box of gas at 10 m/s, one sphere at rest at every cell centre (so the
+    // gas stays uniform and each parcel sees the same stream), Stokes drag: momentum is
+    // shared, so the slip decays at λ = D (1 + m_p/M_gas) and u_p → the common velocity.
+    let case = cmp_pic(
+        "validation/cmp-pic-closed-box",
+        &[
+            "column.dimension=3",
+            "column.length=0.005",
+            "column.span=[0.005, 0.005]",
+            "column.d_min=1e-4",
+            "column.d_max=1e-4",
+            "column.d_p=1e-5",
+            "numerics.dt_fraction=0.2",
+            "parcels.mass_model=\"sphere\"",
+            "coupling.drag_law=\"stokes\"",
+        ],
+    );
+    let mut sim = setup::simulation::<3>(&case).unwrap().0;
+    let parcel_mass: f64 = sim.dem.parcels.mass.iter().sum();
+    let gas_mass = sim.gas.totals().mass;
+    let u0 = case.initial.gas_velocity;
+    let rate = 18.0 * case.gas.mu / (case.column.rho_p * case.column.d_p.powi(2));
+    let lambda = rate * (1.0 + parcel_mass / gas_mass);
+    let common_velocity = gas_mass * u0 / (gas_mass + parcel_mass);
+    assert!(
+        parcel_mass / gas_mass > 0.3,
+        "the two-way correction must matter"
+    );
+    let tau = 1.0 / lambda;
+    for k in 1..=4 {
+        let t = 0.5 * k as f64 * tau;
+        run_to(&mut sim, t);
+        let exact = common_velocity * (1.0 - (-lambda * t).exp());
+        let one_way = u0 * (1.0 - (-rate * t).exp());
+        for v in &sim.dem.parcels.velocity {
+            assert!(
+                (v[0] - exact).abs() < 2e-3 * common_velocity,
+                "t = {t:e}: u_p = {}, exact {exact}, one-way {one_way}",
+                v[0]
+            );
+        }
+        assert!((one_way - exact).abs() > 0.05 * common_velocity);
+    }
+}
+
+#[test]
+fn shock_through_a_frozen_bed_in_2d_equals_the_1d_gas_solver() {
+    // a lattice bed (uniform across the span) held fixed, drag off: only ε couples
+    let case = cmp_pic(
+        "cmp-pic/C-1.56-0.5-quick",
+        &[
+            "initial.parcels=\"lattice\"",
+            "column.length=0.03",
+            "column.upstream=0.02",
+            "column.d_min=7.5e-4",
+            "coupling.frozen_bed=true",
+            "coupling.drag=\"off\"",
+            "parcels.mass_model=\"disc\"",
+            "coupling.porosity_map=\"identity\"",
+            "output.probes=[0.0]",
+        ],
+    );
+    let mut sim = setup::simulation::<2>(&case).unwrap().0;
+    let grid = sim.gas.grid().clone();
+    let eps_bed = sim.gas.porosity().eps[grid.index([30, 2])];
+    let nx = grid.cells[0];
+    let t_end = 6e-5; // the shock has crossed the face and 15 mm of the bed
+    run_to(&mut sim, t_end);
+    let reference = |eps_right: f64| -> Vec<f64> {
+        let text = format!(
+            "name = \"frozen-bed-1d\"\nmodel = \"gas\"\n[grid]\ncells = {nx}\nlength = {}\n\
+             [initial]\nkind = \"shock\"\nmach = 1.56\nposition = {}\n\
+             [porosity]\nprofile = \"step\"\nleft = 1.0\nright = {eps_right}\nposition = {}\n\
+             [time]\nt_end = {t_end}\n",
+            case.tube_length(),
+            case.column_start() - case.shock.offset,
+            case.column_start(),
+        );
+        let source = shockbed::case::Source {
+            origin: "test".into(),
+            text,
+        };
+        let Case::Gas(gas_case) = shockbed::case::load(&source, &[]).unwrap() else {
+            unreachable!()
+        };
+        let mut solver = shockbed::gas::run::setup::<1>(&gas_case).unwrap().solver;
+        while solver.time() < t_end * (1.0 - 1e-14) {
+            let dt = solver.stable_dt().min(t_end - solver.time());
+            solver.step(dt).unwrap();
+        }
+        let g = solver.grid();
+        (0..nx)
+            .map(|i| solver.primitives().p[g.index([i as isize])])
+            .collect()
+    };
+    let p_1d = reference(eps_bed);
+    let p_no_bed = reference(1.0);
+    let prim = sim.gas.primitives();
+    // L1 distance of every row of the 2D run from a 1D profile, relative to the L1 of P − P0
+    let distance = |p_ref: &[f64]| {
+        let (mut diff, mut scale) = (0.0, 0.0);
+        for (i, p1) in p_ref.iter().enumerate() {
+            scale += (p1 - case.gas.p0).abs() * grid.cells[1] as f64;
+            for j in 0..grid.cells[1] {
+                diff += (prim.p[grid.index([i as isize, j as isize])] - p1).abs();
+            }
+        }
+        diff / scale
+    };
+    let jump = p_1d
+        .iter()
+        .fold(0.0f64, |m, p| m.max(p / case.gas.p0 - 1.0));
+    assert!(eps_bed < 0.6, "ε of the bed {eps_bed}");
+    assert!(
+        jump > 2.0,
+        "the shock must be in the domain: max P/P0 − 1 = {jump}"
+    );
+    // the 2D run takes smaller CFL steps (its rate adds c/Δy): differences are truncation
+    let same = distance(&p_1d);
+    let without = distance(&p_no_bed);
+    assert!(
+        same < 2e-3,
+        "L1 distance from the 1D solver with the bed's ε: {same}"
+    );
+    assert!(
+        without > 0.05,
+        "L1 distance from a 1D run without the bed: {without}"
+    );
+}
+
+#[test]
+fn quick_shock_tube_meets_the_kinematics_and_momentum_checks() {
+    let dir = common::temp_dir("quick");
+    let status = std::process::Command::new(env!("CARGO_BIN_EXE_shockbed"))
+        .args([
+            "run",
+            "--case",
+            "cmp-pic/C-1.56-0.5-quick",
+            "--quiet",
+            "--set",
+            "output.vtk=false",
+            "--set",
+            "output.plots=false",
+            "--out",
+        ])
+        .arg(&dir)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    for check in ["check_kinematics", "check_momentum"] {
+        let e = summary[check]["rel_error"].as_f64().unwrap();
+        assert!(e.abs() < 0.1, "{check}: {}", summary[check]);
+    }
+    // φ_comp stays below Table 1's 0.676 in 2D (SPEC §1) but the bed does compact
+    let phi0 = summary["phi0_measured"].as_f64().unwrap();
+    let phi_comp = summary["phi_comp_measured"].as_f64().unwrap();
+    assert!(phi_comp > phi0 + 0.02, "φ0 {phi0}, φ_comp {phi_comp}");
+}
