@@ -34,7 +34,18 @@ impl Series {
     }
 }
 
-/// A chart: axes, labels and series; ranges default to the data's extent.
+/// The corner of the plot that holds the legend box.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum Legend {
+    #[default]
+    UpperRight,
+    UpperLeft,
+    LowerRight,
+    LowerLeft,
+}
+
+/// A chart: axes, labels and series; ranges default to the data's extent, the legend to
+/// the upper right.
 #[derive(Debug, Clone, Default)]
 pub struct Chart {
     pub title: String,
@@ -43,6 +54,7 @@ pub struct Chart {
     pub series: Vec<Series>,
     pub x_range: Option<(f64, f64)>,
     pub y_range: Option<(f64, f64)>,
+    pub legend: Legend,
 }
 
 static FONT: Once = Once::new();
@@ -122,7 +134,12 @@ fn draw(path: &Path, chart: &Chart) -> std::result::Result<(), Box<dyn std::erro
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)
         .label_font(("sans-serif", 15))
-        .position(SeriesLabelPosition::UpperRight)
+        .position(match chart.legend {
+            Legend::UpperRight => SeriesLabelPosition::UpperRight,
+            Legend::UpperLeft => SeriesLabelPosition::UpperLeft,
+            Legend::LowerRight => SeriesLabelPosition::LowerRight,
+            Legend::LowerLeft => SeriesLabelPosition::LowerLeft,
+        })
         .draw()?;
     root.present()?;
     Ok(())
