@@ -102,6 +102,8 @@ struct Outputs {
     parcels: Option<CsvWriter>,
     vtk: Vec<(f64, Vec<String>)>,
     records: Vec<Record>,
+    /// Pressures at the probes (Pa) of each record, in `case.output.probes` order.
+    probe_pressures: Vec<Vec<f64>>,
     /// Profiles of each snapshot, for the figures.
     snapshots: Vec<(f64, Profile, Front)>,
     seconds: f64,
@@ -190,9 +192,14 @@ impl Context<'_> {
             front.temperature_spike,
         ];
         let x0 = self.case.column_start();
-        for &probe in &self.case.output.probes {
-            row.push(profile.at(&profile.p, x0 + probe));
-        }
+        let probes: Vec<f64> = self
+            .case
+            .output
+            .probes
+            .iter()
+            .map(|&probe| profile.at(&profile.p, x0 + probe))
+            .collect();
+        row.extend(&probes);
         let gas = sim.gas_momentum()[0];
         let parcels = sim.dem.parcels.momentum()[0];
         let energy_gas = sim.gas.totals().energy * sim.depth();
@@ -207,6 +214,7 @@ impl Context<'_> {
         ]);
         out.history.sparse_row(&row)?;
         out.records.push(Record { t, front });
+        out.probe_pressures.push(probes);
         out.seconds += start.elapsed().as_secs_f64();
         Ok(front)
     }
@@ -254,6 +262,7 @@ fn run_in<const D: usize>(case: &CmpPicCase, ctx: &RunContext) -> Result<RunRepo
         },
         vtk: Vec::new(),
         records: Vec::new(),
+        probe_pressures: Vec::new(),
         snapshots: Vec::new(),
         seconds: 0.0,
     };
@@ -341,6 +350,7 @@ fn run_in<const D: usize>(case: &CmpPicCase, ctx: &RunContext) -> Result<RunRepo
         parcels,
         vtk,
         records,
+        probe_pressures,
         snapshots,
         ..
     } = out;
@@ -356,7 +366,8 @@ fn run_in<const D: usize>(case: &CmpPicCase, ctx: &RunContext) -> Result<RunRepo
         return Err(setup::unstable(&e));
     }
     if case.output.plots {
-        super::plots::write_all(case, &snapshots, &records, dir)?;
+        super::plots::write_all(case, &snapshots, &records, &probe_pressures, dir)?;
+        super::plots::write_parcels_picture(case, &sim.dem.parcels, &final_front, sim.time(), dir)?;
     }
 
     let mut r = Map::new();
