@@ -26,6 +26,22 @@ pub enum Error {
     /// Writing an output (plot, CSV, JSON) failed for a reason other than I/O (exit code 1).
     #[error("output: {0}")]
     Output(String),
+    /// A checkpoint file exists but cannot be used: corrupt, truncated, or of another
+    /// version (exit code 1).
+    #[error("{}: not a usable checkpoint: {message}", path.display())]
+    Checkpoint { path: PathBuf, message: String },
+    /// The run was stopped by Ctrl-C after writing a checkpoint (exit code 130).
+    #[error(
+        "interrupted at t = {t:.6e} s; checkpoint written to {}; continue with \
+         `shockbed run --restart {} --out NEW_DIR`",
+        checkpoint.display(),
+        dir.display()
+    )]
+    Interrupted {
+        t: f64,
+        checkpoint: PathBuf,
+        dir: PathBuf,
+    },
 }
 
 /// `Result` with the library's [`Error`].
@@ -40,10 +56,12 @@ impl Error {
         }
     }
 
-    /// The process exit code: 2 for bad input, 1 for a failed run.
+    /// The process exit code: 2 for bad input, 130 for an interrupted run (128 + SIGINT),
+    /// 1 for a failed run.
     pub fn exit_code(&self) -> i32 {
         match self {
             Error::Case(_) => 2,
+            Error::Interrupted { .. } => 130,
             _ => 1,
         }
     }

@@ -10,6 +10,7 @@ pub mod coupling;
 pub mod error;
 pub mod gas;
 pub mod infiltration;
+pub mod interrupt;
 pub mod output;
 pub mod parcels;
 pub mod run;

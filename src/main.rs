@@ -6,14 +6,14 @@ use std::process::ExitCode;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
 use shockbed::case::{self, CaseError, Source, builtin};
-use shockbed::run::{RunContext, run_case};
+use shockbed::run::{RunContext, restart_case, run_case};
 use shockbed::theory::{self, PaperConstants, TheoryInputs, TheoryRow};
 use shockbed::{Error, sweep};
 
 /// Shock waves driving gas through granular media: closed-form theory, the single-phase
 /// infiltration model, and (coming) CMP-PIC.
 #[derive(Parser)]
-#[command(version, about, long_about = None, after_help = "Examples:\n  shockbed run\n  shockbed run --case infiltration/C-1.56-0.65 --set numerics.scheme=implicit --set numerics.dt=1e-5\n  shockbed show-case infiltration/C-1.56-0.5 > my.toml && shockbed run my.toml --out out/my\n  shockbed theory --all --format csv\n  shockbed sweep --model infiltration --over table1 --out out/sweep")]
+#[command(version, about, long_about = None, after_help = "Examples:\n  shockbed run\n  shockbed run --case infiltration/C-1.56-0.65 --set numerics.scheme=implicit --set numerics.dt=1e-5\n  shockbed show-case infiltration/C-1.56-0.5 > my.toml && shockbed run my.toml --out out/my\n  shockbed run --case cmp-pic/C-1.56-0.5-quick --out out/q && shockbed run --restart out/q --set time.t_end=4e-3 --out out/q-longer\n  shockbed theory --all --format csv\n  shockbed sweep --model infiltration --over table1 --out out/sweep")]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -28,6 +28,10 @@ enum Command {
         /// A built-in case by name (see `shockbed cases`).
         #[arg(long, conflicts_with = "file")]
         case: Option<String>,
+        /// Continue the cmp-pic run in this output folder from its checkpoint.bin (with
+        /// its case.toml and any --set, e.g. a later time.t_end); needs --out.
+        #[arg(long, value_name = "DIR", conflicts_with_all = ["file", "case"], requires = "out")]
+        restart: Option<PathBuf>,
         /// Output folder (default out/<case name>/).
         #[arg(long)]
         out: Option<PathBuf>,
@@ -145,13 +149,25 @@ fn execute(command: Command) -> Result<(), Error> {
         Command::Run {
             file,
             case,
+            restart,
             out,
             options,
         } => {
-            let source = match (file, case) {
-                (Some(f), _) => Source::from_file(&f)?,
-                (None, Some(name)) => builtin::find(&name)?.source(),
-                (None, None) => builtin::find(builtin::DEFAULT_CASE)?.source(),
+            let source = match (file, case, &restart) {
+                (_, _, Some(dir)) => {
+                    let path = dir.join("case.toml");
+                    if !path.is_file() {
+                        return Err(CaseError::Argument(format!(
+                            "--restart {}: no case.toml there (not the output folder of a run)",
+                            dir.display()
+                        ))
+                        .into());
+                    }
+                    Source::from_file(&path)?
+                }
+                (Some(f), _, _) => Source::from_file(&f)?,
+                (None, Some(name), _) => builtin::find(&name)?.source(),
+                (None, None, None) => builtin::find(builtin::DEFAULT_CASE)?.source(),
             };
             let case = case::load(&source, &options.set)?;
             let out_dir = out.unwrap_or_else(|| PathBuf::from("out").join(case.name()));
@@ -160,7 +176,11 @@ fn execute(command: Command) -> Result<(), Error> {
                 quiet: options.quiet,
                 threads: options.threads()?,
             };
-            let report = run_case(&case, &ctx)?;
+            shockbed::interrupt::install();
+            let report = match &restart {
+                Some(dir) => restart_case(&case, &ctx, dir)?,
+                None => run_case(&case, &ctx)?,
+            };
             if !options.quiet {
                 eprintln!(
                     "{}: {} steps in {:.3} s; outputs in {}",

@@ -1,11 +1,11 @@
 //! Runs a case: prepares the output folder, dispatches to the model's driver in a thread pool
 //! of the requested size, and writes `case.toml` and `summary.json`.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use serde_json::{Map, Value};
 
-use crate::case::Case;
+use crate::case::{Case, CaseError};
 use crate::error::{Error, Result};
 use crate::output;
 
@@ -32,6 +32,38 @@ pub struct RunReport {
 
 /// Runs a validated case into `ctx.out_dir`.
 pub fn run_case(case: &Case, ctx: &RunContext) -> Result<RunReport> {
+    run_or_restart(case, ctx, None)
+}
+
+/// Continues the cmp-pic run whose output folder `from` holds a checkpoint, under `case`
+/// (the run's resolved case, perhaps with overrides), writing into `ctx.out_dir`.
+pub fn restart_case(case: &Case, ctx: &RunContext, from: &Path) -> Result<RunReport> {
+    if !matches!(case, Case::CmpPic(_)) {
+        return Err(CaseError::Argument(format!(
+            "--restart {}: only cmp-pic runs leave checkpoints; this is a {} case",
+            from.display(),
+            case.model()
+        ))
+        .into());
+    }
+    if same_folder(from, &ctx.out_dir) {
+        return Err(CaseError::Argument(format!(
+            "--restart {}: --out must name a new folder, not the one restarted from",
+            from.display()
+        ))
+        .into());
+    }
+    run_or_restart(case, ctx, Some(from))
+}
+
+fn same_folder(a: &Path, b: &Path) -> bool {
+    match (a.canonicalize(), b.canonicalize()) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => a == b,
+    }
+}
+
+fn run_or_restart(case: &Case, ctx: &RunContext, from: Option<&Path>) -> Result<RunReport> {
     output::create_dir(&ctx.out_dir)?;
     output::write_file(&ctx.out_dir.join("case.toml"), &case.to_toml())?;
     let pool = rayon::ThreadPoolBuilder::new()
@@ -42,7 +74,10 @@ pub fn run_case(case: &Case, ctx: &RunContext) -> Result<RunReport> {
         Case::Infiltration(c) => crate::infiltration::run::run(c, ctx),
         Case::Gas(c) => crate::gas::run::run(c, ctx),
         Case::Dem(c) => crate::parcels::run::run(c, ctx),
-        Case::CmpPic(c) => crate::coupling::run::run(c, ctx),
+        Case::CmpPic(c) => match from {
+            Some(from) => crate::coupling::run::restart(c, ctx, from),
+            None => crate::coupling::run::run(c, ctx),
+        },
     })?;
     output::write_json(
         &ctx.out_dir.join("summary.json"),

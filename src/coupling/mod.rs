@@ -5,6 +5,7 @@
 //! The one place where [`crate::gas`] and [`crate::parcels`] meet: neither imports the
 //! other. The kernels are pure functions of a [`Grid`](crate::gas::Grid) and small values.
 
+pub mod checkpoint;
 pub mod cic;
 pub mod diagnostics;
 pub mod drag;

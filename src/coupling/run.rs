@@ -8,7 +8,7 @@ use std::time::Instant;
 use serde_json::{Map, Value};
 
 use crate::case::cmp_pic::{CmpPicCase, Setup};
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::output::csv::{CsvWriter, format_number};
 use crate::output::progress::Progress;
 use crate::output::{self, json_number, pvd};
@@ -16,6 +16,7 @@ use crate::parcels::store::contact_measure;
 use crate::run::{RunContext, RunReport};
 use crate::theory;
 
+use super::checkpoint::{self, Bed, DriverState};
 use super::diagnostics::{Front, FrontSettings, Profile, Record, Steady};
 use super::setup;
 use super::stepper::CoupledSimulation;
@@ -61,21 +62,21 @@ pub fn probe_column(distance: f64) -> String {
 
 /// Runs the case and writes its outputs into `ctx.out_dir`.
 pub fn run(case: &CmpPicCase, ctx: &RunContext) -> Result<RunReport> {
-    match case.column.dimension {
-        2 => run_in::<2>(case, ctx),
-        _ => run_in::<3>(case, ctx),
-    }
+    run_from(case, ctx, None)
 }
 
-/// Measured quantities of the initial bed.
-struct Bed {
-    /// φ0 in the run's geometry (2D area fraction in 2D).
-    phi0: f64,
-    /// Its Eq. 21 image (3D-equivalent).
-    phi0_3d: f64,
-    /// The solid fraction the parcels' mass represents (mean 1 − ε over the column).
-    phi0_eff: f64,
-    mean_diameter: f64,
+/// Continues the run whose output folder `from` holds a [`checkpoint::FILE`], under
+/// `case` (its resolved case, perhaps with a later `time.t_end`), writing into
+/// `ctx.out_dir`: profiles and history from the restart time on, a summary of the whole run.
+pub fn restart(case: &CmpPicCase, ctx: &RunContext, from: &Path) -> Result<RunReport> {
+    run_from(case, ctx, Some(from))
+}
+
+fn run_from(case: &CmpPicCase, ctx: &RunContext, from: Option<&Path>) -> Result<RunReport> {
+    match case.column.dimension {
+        2 => run_in::<2>(case, ctx, from),
+        _ => run_in::<3>(case, ctx, from),
+    }
 }
 
 fn bed<const D: usize>(case: &CmpPicCase, sim: &CoupledSimulation<D>) -> Bed {
@@ -102,6 +103,8 @@ struct Outputs {
     parcels: Option<CsvWriter>,
     vtk: Vec<(f64, Vec<String>)>,
     records: Vec<Record>,
+    /// Snapshots written before a restart (numbers the VTK files on).
+    snapshot_offset: u64,
     /// Profiles of each snapshot, for the figures.
     snapshots: Vec<(f64, Profile, Front)>,
     seconds: f64,
@@ -145,7 +148,7 @@ impl Context<'_> {
                 profile.u_p[i],
             ])?;
         }
-        let index = out.snapshots.len();
+        let index = out.snapshot_offset + out.snapshots.len() as u64;
         let vtk = self.case.output.vtk;
         let parcels_file = format!("parcels_{index:04}.vtu");
         crate::parcels::run::write_parcels(
@@ -212,12 +215,32 @@ impl Context<'_> {
     }
 }
 
-fn run_in<const D: usize>(case: &CmpPicCase, ctx: &RunContext) -> Result<RunReport> {
+fn run_in<const D: usize>(
+    case: &CmpPicCase,
+    ctx: &RunContext,
+    from: Option<&Path>,
+) -> Result<RunReport> {
     let dir = &ctx.out_dir;
     let setup_start = Instant::now();
-    let (mut sim, settle_residual) = setup::simulation::<D>(case)?;
+    let (mut sim, start) = match from {
+        None => {
+            let (sim, settle_residual) = setup::simulation::<D>(case)?;
+            let start = DriverState {
+                next_record: case.output.history_interval,
+                snapshots: 0,
+                records: Vec::new(),
+                initial_energy: sim.gas.totals().energy * sim.depth(),
+                initial_parcel_energy: sim.dem.energy(),
+                bed: bed(case, &sim),
+                settle_residual,
+            };
+            (sim, start)
+        }
+        Some(from) => checkpoint::read::<D>(&from.join(checkpoint::FILE), case)?,
+    };
     let setup_seconds = setup_start.elapsed().as_secs_f64();
-    let bed = bed(case, &sim);
+    let settle_residual = start.settle_residual;
+    let bed = start.bed;
     let p0 = case.gas.p0;
     let p_r = case.p_r();
     let t_r = theory::reflected_temperature(case.shock.mach, case.gas.gamma, case.gas.t0);
@@ -253,22 +276,45 @@ fn run_in<const D: usize>(case: &CmpPicCase, ctx: &RunContext) -> Result<RunRepo
             None
         },
         vtk: Vec::new(),
-        records: Vec::new(),
+        records: start.records.clone(),
+        snapshot_offset: start.snapshots,
         snapshots: Vec::new(),
         seconds: 0.0,
     };
     context.snapshot(&sim, &mut out)?;
-    context.record(&sim, &mut out)?;
-    let initial_energy = sim.gas.totals().energy * sim.depth();
-    let initial_parcel_energy = sim.dem.energy();
+    if from.is_none() {
+        context.record(&sim, &mut out)?;
+    }
+    let initial_energy = start.initial_energy;
+    let initial_parcel_energy = start.initial_parcel_energy;
 
     let t_end = case.time.t_end;
     let mut snapshot_times: Vec<f64> = case.output.times.clone();
     snapshot_times.sort_by(f64::total_cmp);
     snapshot_times.dedup();
-    let mut next_snapshot = 0;
+    let t_start = sim.time();
+    let mut next_snapshot = snapshot_times
+        .iter()
+        .filter(|&&ts| t_start >= ts * (1.0 - 1e-12))
+        .count();
     let interval = case.output.history_interval;
-    let mut next_record = interval;
+    let mut next_record = start.next_record;
+    let checkpoint_interval = case.output.checkpoint_interval;
+    let mut next_checkpoint = ((t_start / checkpoint_interval).floor() + 1.0) * checkpoint_interval;
+    let checkpoint_path = dir.join(checkpoint::FILE);
+    // Everything a restart needs besides the simulation, as of now.
+    let save = |sim: &CoupledSimulation<D>, out: &mut Outputs, next_record: f64| -> Result<()> {
+        let start_write = Instant::now();
+        let state = DriverState {
+            next_record,
+            snapshots: out.snapshot_offset + out.snapshots.len() as u64,
+            records: out.records.clone(),
+            ..start.clone()
+        };
+        checkpoint::write(&checkpoint_path, case, sim, &state)?;
+        out.seconds += start_write.elapsed().as_secs_f64();
+        Ok(())
+    };
     let margin_stop = case.initial.setup == Setup::ShockTube && case.time.stop_margin > 0.0;
     let wall = case.tube_length() - case.time.stop_margin;
     let scale = 1000.0 / t_end;
@@ -280,6 +326,7 @@ fn run_in<const D: usize>(case: &CmpPicCase, ctx: &RunContext) -> Result<RunRepo
     let solve_start = Instant::now();
     let mut failure = None;
     let mut stopped_by_front = false;
+    let mut interrupted = false;
     loop {
         let t = sim.time();
         let done = match case.time.steps {
@@ -326,8 +373,23 @@ fn run_in<const D: usize>(case: &CmpPicCase, ctx: &RunContext) -> Result<RunRepo
             Some(_) => sim.gas.steps(),
             None => (t * scale).round() as u64,
         });
+        if crate::interrupt::requested() {
+            interrupted = true;
+            break;
+        }
+        if checkpoint_interval > 0.0 && t >= next_checkpoint * (1.0 - 1e-12) {
+            while next_checkpoint <= t * (1.0 + 1e-12) {
+                next_checkpoint += checkpoint_interval;
+            }
+            save(&sim, &mut out, next_record)?;
+        }
     }
     progress.finish();
+    // A failed step leaves the gas and the parcels out of step with each other: the last
+    // good checkpoint stays. Otherwise this is the final one (or the one Ctrl-C asked for).
+    if failure.is_none() {
+        save(&sim, &mut out, next_record)?;
+    }
     let solve_seconds = solve_start.elapsed().as_secs_f64() - out.seconds;
     // The last good state is written whether or not the run finished.
     let last = out.records.last().map(|r| r.t);
@@ -355,6 +417,13 @@ fn run_in<const D: usize>(case: &CmpPicCase, ctx: &RunContext) -> Result<RunRepo
     if let Some(e) = failure {
         return Err(setup::unstable(&e));
     }
+    if interrupted {
+        return Err(Error::Interrupted {
+            t: sim.time(),
+            checkpoint: checkpoint_path,
+            dir: dir.clone(),
+        });
+    }
     if case.output.plots {
         super::plots::write_all(case, &snapshots, &records, dir)?;
     }
@@ -377,6 +446,10 @@ fn run_in<const D: usize>(case: &CmpPicCase, ctx: &RunContext) -> Result<RunRepo
     );
     r.insert("p_r".into(), json_number(p_r));
     r.insert("T_r".into(), json_number(t_r));
+    if let Some(from) = from {
+        r.insert("restarted_from".into(), from.display().to_string().into());
+        r.insert("restart_time".into(), json_number(t_start));
+    }
     results(case, &bed, &records, &final_front, &mut r);
     let transfers = sim.transfers();
     let gas_change = sim.gas.totals().energy * sim.depth() - initial_energy

@@ -117,7 +117,8 @@ pub fn parcels<const D: usize>(case: &CmpPicCase) -> Result<(Parcels<D>, Domain<
     }
 }
 
-fn gas_solver<const D: usize>(case: &CmpPicCase) -> Result<Solver<D>> {
+/// The gas solver of a case at t = 0, before the parcels give it their porosity.
+pub fn gas_solver<const D: usize>(case: &CmpPicCase) -> Result<Solver<D>> {
     let gas = ideal_gas(case);
     let grid = grid::<D>(case);
     let ahead = ambient(case);

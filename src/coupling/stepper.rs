@@ -192,6 +192,15 @@ pub struct CoupledSimulation<const D: usize> {
     timing: Timing,
 }
 
+/// What a checkpoint keeps of the coupling besides the gas and the parcels.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CouplingState {
+    /// See [`CoupledSimulation::depth`] (fixed at t = 0 from the initial porosity).
+    pub depth: f64,
+    pub transfers: EnergyTransfers,
+    pub timing: Timing,
+}
+
 /// A coupled step failed: the gas went non-physical or the DEM unstable.
 #[derive(Debug, Clone)]
 pub enum StepError {
@@ -531,5 +540,47 @@ impl<const D: usize> CoupledSimulation<D> {
         self.timing.coupling +=
             (gas_start - exchange_start).as_secs_f64() + deposit_start.elapsed().as_secs_f64();
         result
+    }
+
+    /// The coupling's own state, for a checkpoint.
+    pub fn coupling_state(&self) -> CouplingState {
+        CouplingState {
+            depth: self.depth,
+            transfers: self.transfers,
+            timing: self.timing,
+        }
+    }
+
+    /// Couples a restored gas solver and DEM simulation at a gas-step boundary: deposits
+    /// the parcels (a deterministic function of them) and gives the gas that porosity
+    /// keeping its conserved state, as the end of [`CoupledSimulation::step`] does. Unlike
+    /// [`CoupledSimulation::new`] it neither rescales the gas nor recomputes the depth.
+    pub fn from_checkpoint(
+        gas: Solver<D>,
+        dem: Simulation<D>,
+        options: CouplingOptions,
+        periodic: [bool; D],
+        saved: CouplingState,
+    ) -> Result<Self, StepError> {
+        let len = gas.grid().padded_len();
+        let n = dem.parcels.len();
+        let mut sim = Self {
+            gas,
+            dem,
+            options,
+            periodic,
+            solid: vec![0.0; len],
+            parcel_mass: vec![0.0; len],
+            parcel_momentum: std::array::from_fn(|_| vec![0.0; len]),
+            depth: saved.depth,
+            frozen: vec![Frozen::default(); n],
+            gradient: std::array::from_fn(|_| vec![0.0; len]),
+            scratch: Vec::new(),
+            transfers: saved.transfers,
+            timing: saved.timing,
+        };
+        let eps = sim.deposit();
+        sim.gas.set_porosity(eps).map_err(StepError::Gas)?;
+        Ok(sim)
     }
 }

@@ -1096,4 +1096,36 @@ impl<const D: usize> Solver<D> {
             p: self.prim.p[c],
         }
     }
+
+    /// Continues from a checkpoint: the conserved state (whole stored-cell arrays), time,
+    /// step count and cumulative boundary outflow of a saved run. Call
+    /// [`Solver::set_porosity`] afterwards with the porosity the state was saved with
+    /// (it recomputes the primitives). An error names a field whose length does not fit.
+    pub fn restore(
+        &mut self,
+        state: Fields<D>,
+        t: f64,
+        steps: u64,
+        outflow: Outflow,
+    ) -> Result<(), String> {
+        let len = self.grid.padded_len();
+        for (name, field) in [("mass", &state.mass), ("energy", &state.energy)]
+            .into_iter()
+            .chain(state.momentum.iter().map(|m| ("momentum", m)))
+        {
+            if field.len() != len {
+                return Err(format!(
+                    "gas {name} has {} stored cells, the grid {len}",
+                    field.len()
+                ));
+            }
+        }
+        self.stage = state.clone();
+        self.spare = state.clone();
+        self.state = state;
+        self.t = t;
+        self.steps = steps;
+        self.outflow = outflow;
+        Ok(())
+    }
 }

@@ -52,6 +52,23 @@ pub struct Instability {
     pub detail: String,
 }
 
+/// What [`Simulation::from_checkpoint`] needs: the state of a run between two steps.
+#[derive(Clone, Debug)]
+pub struct SavedDem<const D: usize> {
+    pub parcels: Parcels<D>,
+    pub domain: Domain<D>,
+    pub law: ContactLaw,
+    pub dt: f64,
+    pub time: f64,
+    pub steps: u64,
+    pub rebuilds: u64,
+    pub max_overlap_rel: f64,
+    /// The neighbour list of the saved storage order, exactly as it was.
+    pub neighbours: NeighbourList,
+    /// See [`Simulation::travelled`].
+    pub travelled: f64,
+}
+
 /// Parcels in a domain under one contact law, advanced by velocity Verlet.
 #[derive(Clone, Debug)]
 pub struct Simulation<const D: usize> {
@@ -268,6 +285,49 @@ impl<const D: usize> Simulation<D> {
             .get(worst.1)
             .map(|p| p.to_vec())
             .unwrap_or_default()
+    }
+
+    /// Upper bound on how much any pair distance has shrunk since the last neighbour
+    /// build (m): part of the state a checkpoint keeps.
+    pub fn travelled(&self) -> f64 {
+        self.travelled
+    }
+
+    /// A simulation continued from a checkpoint: the saved parcels (in their storage
+    /// order), neighbour list and counters are taken as they are; the cell grid and the
+    /// pair damping are rebuilt from them (both deterministic), so the next step does
+    /// exactly what the saved run's next step would have done.
+    pub fn from_checkpoint(saved: SavedDem<D>) -> Self {
+        let SavedDem {
+            parcels,
+            domain,
+            law,
+            dt,
+            time,
+            steps,
+            rebuilds,
+            max_overlap_rel,
+            neighbours,
+            travelled,
+        } = saved;
+        let d_max = parcels.diameter.iter().fold(0.0f64, |a, &d| a.max(d));
+        let grid = CellGrid::new(&domain, d_max + neighbours.skin, 4 * parcels.len() + 64);
+        let damping = pair_damping(&parcels, &neighbours, &law);
+        Self {
+            parcels,
+            domain,
+            law,
+            dt,
+            time,
+            steps,
+            rebuilds,
+            max_overlap_rel,
+            grid,
+            neighbours,
+            damping,
+            travelled,
+            forces_current: false,
+        }
     }
 }
 

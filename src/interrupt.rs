@@ -1,0 +1,21 @@
+//! Ctrl-C: a handler, installed once, that raises a flag; long drivers poll it between
+//! steps, write a checkpoint and stop cleanly.
+
+use std::sync::Once;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+static REQUESTED: AtomicBool = AtomicBool::new(false);
+static INSTALL: Once = Once::new();
+
+/// Installs the Ctrl-C (SIGINT) handler once per process; later calls do nothing. If the
+/// handler cannot be installed (another one is already set), Ctrl-C keeps its default.
+pub fn install() {
+    INSTALL.call_once(|| {
+        let _ = ctrlc::set_handler(|| REQUESTED.store(true, Ordering::SeqCst));
+    });
+}
+
+/// Whether Ctrl-C has been pressed since the handler was installed.
+pub fn requested() -> bool {
+    REQUESTED.load(Ordering::SeqCst)
+}
