@@ -1,0 +1,328 @@
+//! Checkpoints and restart of cmp-pic runs through the command line: a restarted run gives
+//! bit for bit the profiles of an uninterrupted one, Ctrl-C leaves a checkpoint that can
+//! be continued, a checkpoint of another case is refused, a non-physical state stops the
+//! run and keeps the last good checkpoint, and bad input names its key (exit code 2).
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+const BIN: &str = env!("CARGO_BIN_EXE_shockbed");
+
+/// A tiny shock tube: 1 cm of gas, 2 cm of column, 5 mm span, 1 mm cells (~0.5 s to
+/// t = 1e-4 s in release).
+const TINY: &[&str] = &[
+    "column.length=0.02",
+    "column.upstream=0.01",
+    "column.span=[0.005]",
+    "shock.offset=2e-3",
+    "output.probes=[0.0]",
+    "output.vtk=false",
+    "output.plots=false",
+    "output.parcels=false",
+    "time.stop_margin=0",
+];
+
+/// A fresh output folder, unique to the test.
+fn scratch(test: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!(
+        "shockbed-coupling-restart-{test}-{}",
+        std::process::id()
+    ));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    dir
+}
+
+fn tiny_args(out: &Path, extra: &[&str]) -> Vec<String> {
+    let mut a: Vec<String> = ["run", "--case", "cmp-pic/C-1.56-0.5-quick", "--quiet", "--out"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    a.push(out.display().to_string());
+    for s in TINY.iter().chain(extra) {
+        a.push("--set".into());
+        a.push(s.to_string());
+    }
+    a
+}
+
+fn shockbed(args: &[String]) -> Output {
+    Command::new(BIN)
+        .args(args)
+        .output()
+        .expect("run shockbed")
+}
+
+fn restart(from: &Path, out: &Path, sets: &[&str]) -> Output {
+    let mut a = vec![
+        "run".to_string(),
+        "--quiet".into(),
+        "--restart".into(),
+        from.display().to_string(),
+        "--out".into(),
+        out.display().to_string(),
+    ];
+    for s in sets {
+        a.push("--set".into());
+        a.push(s.to_string());
+    }
+    shockbed(&a)
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn assert_ok(o: &Output, what: &str) {
+    assert!(
+        o.status.success(),
+        "{what}: exit {:?}\n{}",
+        o.status.code(),
+        stderr(o)
+    );
+}
+
+/// The data rows of a CSV file whose first column (t) is above `after`, as text.
+fn rows_after(path: &Path, after: f64) -> Vec<String> {
+    let text = std::fs::read_to_string(path).expect("read csv");
+    text.lines()
+        .skip(1)
+        .filter(|l| {
+            let t: f64 = l.split(',').next().unwrap().parse().unwrap();
+            t > after
+        })
+        .map(str::to_string)
+        .collect()
+}
+
+fn assert_same_rows(expected: &[String], got: &[String], what: &str) {
+    assert!(!expected.is_empty(), "{what}: no rows to compare");
+    if let Some(k) = (0..expected.len().min(got.len())).find(|&k| expected[k] != got[k]) {
+        panic!(
+            "{what}: first differing row {k}:\n  uninterrupted {}\n  restarted     {}",
+            expected[k], got[k]
+        );
+    }
+    assert_eq!(expected.len(), got.len(), "{what}: row counts differ");
+}
+
+#[test]
+fn restart_gives_bit_for_bit_the_uninterrupted_profiles() {
+    let dir = scratch("bitwise");
+    let (full, half, rest) = (dir.join("full"), dir.join("half"), dir.join("rest"));
+    let times = "output.times=[5e-5]";
+    assert_ok(
+        &shockbed(&tiny_args(&full, &["time.t_end=1e-4", times])),
+        "uninterrupted",
+    );
+    assert_ok(
+        &shockbed(&tiny_args(&half, &["time.t_end=5e-5", times])),
+        "first half",
+    );
+    assert!(half.join("checkpoint.bin").is_file());
+    assert_ok(&restart(&half, &rest, &["time.t_end=1e-4"]), "restart");
+
+    let expected = rows_after(&full.join("profiles.csv"), 5e-5);
+    let got = rows_after(&rest.join("profiles.csv"), 5e-5);
+    assert_same_rows(&expected, &got, "profiles.csv after t = 5e-5");
+    // The final row set (t = t_end) is among them; check it is there.
+    assert!(expected[expected.len() - 1].starts_with("0.0001,"));
+    let expected = rows_after(&full.join("history.csv"), 5e-5);
+    let got = rows_after(&rest.join("history.csv"), 5e-5);
+    assert_same_rows(&expected, &got, "history.csv after t = 5e-5");
+
+    // The summary covers the whole run: the same results but wall-clock times.
+    let summary = |d: &Path| -> serde_json::Value {
+        let mut v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(d.join("summary.json")).unwrap())
+                .unwrap();
+        let m = v.as_object_mut().unwrap();
+        for key in [
+            "wall_seconds",
+            "setup_seconds",
+            "seconds",
+            "restarted_from",
+            "restart_time",
+        ] {
+            m.remove(key);
+        }
+        v
+    };
+    assert_eq!(summary(&full), summary(&rest));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn ctrl_c_writes_a_checkpoint_that_restarts() {
+    let dir = scratch("ctrlc");
+    let (run, rest) = (dir.join("run"), dir.join("rest"));
+    // ~1 min of work if left alone; a checkpoint every 1e-5 s shows progress early.
+    let mut child = Command::new(BIN)
+        .args(tiny_args(
+            &run,
+            &[
+                "time.t_end=1e-2",
+                "output.times=[]",
+                "output.checkpoint_interval=1e-5",
+            ],
+        ))
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("start shockbed");
+    let start = Instant::now();
+    while !run.join("checkpoint.bin").is_file() {
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "no checkpoint after 60 s"
+        );
+        if let Some(status) = child.try_wait().unwrap() {
+            panic!("shockbed ended before it was interrupted: {status}");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let kill = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .expect("kill -INT");
+    assert!(kill.success());
+    let out = child.wait_with_output().expect("wait");
+    let message = stderr(&out);
+    assert_eq!(out.status.code(), Some(130), "{message}");
+    assert!(message.contains("interrupted at t = "), "{message}");
+    assert!(message.contains("--restart"), "{message}");
+    assert!(run.join("checkpoint.bin").is_file());
+    // outputs flushed up to the interruption
+    let profiles = std::fs::read_to_string(run.join("profiles.csv")).unwrap();
+    assert!(profiles.lines().count() > 1);
+
+    // Continue a little beyond the interruption, to completion.
+    let t: f64 = message
+        .split("interrupted at t = ")
+        .nth(1)
+        .and_then(|s| s.split(' ').next())
+        .and_then(|s| s.parse().ok())
+        .expect("time in the message");
+    assert!(t > 0.0 && t < 1e-2, "{t}");
+    let t_end = format!("time.t_end={:e}", t + 2e-5);
+    let o = restart(&run, &rest, &[&t_end]);
+    assert_ok(&o, "restart after Ctrl-C");
+    let summary = std::fs::read_to_string(rest.join("summary.json")).unwrap();
+    assert!(summary.contains("\"restarted_from\""));
+    assert!(!rows_after(&rest.join("profiles.csv"), t).is_empty());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn every_run_leaves_a_checkpoint_and_another_case_is_refused() {
+    let dir = scratch("mismatch");
+    let (a, b, c) = (dir.join("a"), dir.join("b"), dir.join("c"));
+    let quick = ["time.t_end=1e-5", "output.times=[]"];
+    assert_ok(&shockbed(&tiny_args(&a, &quick)), "run a");
+    assert!(a.join("checkpoint.bin").is_file(), "every run leaves one");
+    let mut longer = quick.to_vec();
+    longer.push("column.length=0.03");
+    assert_ok(&shockbed(&tiny_args(&b, &longer)), "run b");
+    assert!(b.join("checkpoint.bin").is_file());
+
+    // a's checkpoint beside b's case: refused, naming what differs
+    std::fs::copy(a.join("checkpoint.bin"), b.join("checkpoint.bin")).unwrap();
+    let o = restart(&b, &c, &[]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("column.length"), "{}", stderr(&o));
+    // the same through an override
+    let o = restart(&a, &c, &["column.length=0.03"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("column.length = 0.02"), "{}", stderr(&o));
+
+    // not a run folder (no case.toml): bad input
+    let o = restart(&dir.join("nowhere"), &c, &[]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    // a run folder without its checkpoint: bad input
+    std::fs::remove_file(b.join("checkpoint.bin")).unwrap();
+    let o = restart(&b, &c, &[]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("checkpoint"), "{}", stderr(&o));
+    // a corrupt checkpoint: a failed run (exit 1), never a panic
+    let path = a.join("checkpoint.bin");
+    let mut bytes = std::fs::read(&path).unwrap();
+    let middle = bytes.len() / 2;
+    bytes[middle] ^= 0xff;
+    std::fs::write(&path, &bytes).unwrap();
+    let o = restart(&a, &c, &[]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).contains("checksum"), "{}", stderr(&o));
+    std::fs::write(&path, &bytes[..100]).unwrap();
+    let o = restart(&a, &c, &[]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    // --restart with a case as well: refused by the argument parser
+    let o = shockbed(&[
+        "run".into(),
+        "--case".into(),
+        "cmp-pic/C-1.56-0.5-quick".into(),
+        "--restart".into(),
+        a.display().to_string(),
+        "--out".into(),
+        c.display().to_string(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn non_physical_state_stops_and_keeps_the_last_checkpoint() {
+    // μ = 1000 Pa s (5·10⁷ × air) with the implicit drag, which lifts the drag time-step
+    // limit: the exchange across the column face is so stiff that the gas there reaches a
+    // negative pressure within about ten gas steps (t ≈ 1e-5 s). With air's μ the same case
+    // runs (checked below).
+    let dir = scratch("unstable");
+    let (bad, again, fine) = (dir.join("bad"), dir.join("again"), dir.join("fine"));
+    let sets = [
+        "time.t_end=1e-4",
+        "output.times=[]",
+        "coupling.drag=implicit",
+        "output.checkpoint_interval=2e-6",
+    ];
+    let mut stiff = sets.to_vec();
+    stiff.push("gas.mu=1000");
+    let o = shockbed(&tiny_args(&bad, &stiff));
+    let message = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{message}");
+    assert!(message.contains("unstable at t = "), "{message}");
+    assert!(message.contains("x = ["), "{message}");
+    assert!(message.contains("p = -"), "negative pressure: {message}");
+    assert!(bad.join("checkpoint.bin").is_file(), "last checkpoint kept");
+    assert!(bad.join("profiles.csv").is_file());
+    assert!(bad.join("history.csv").is_file());
+    let when = |m: &str| m.split("unstable at t = ").nth(1).unwrap().to_string();
+
+    // The kept checkpoint is from before the failure: continuing it fails again, at the
+    // same time and place.
+    let o = restart(&bad, &again, &[]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert_eq!(when(&stderr(&o)), when(&message));
+
+    let mut mild = sets.to_vec();
+    mild.push("time.t_end=2e-5");
+    assert_ok(&shockbed(&tiny_args(&fine, &mild)), "air's viscosity");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn bad_column_and_grid_name_the_key() {
+    let dir = scratch("badinput");
+    for (set, key) in [
+        ("grid.dx=5e-4", "grid.dx"),
+        ("shock.offset=0.01", "shock.offset"),
+        ("shock.offset=0.02", "shock.offset"),
+        ("column.span=[0.0055]", "column.span"),
+        ("column.length=0.0205", "column.length"),
+    ] {
+        let o = shockbed(&tiny_args(&dir.join("x"), &[set, "time.t_end=1e-5"]));
+        let message = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{set}: {message}");
+        assert!(message.contains(key), "{set}: {message}");
+        assert!(!message.contains("panicked"), "{set}: {message}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
