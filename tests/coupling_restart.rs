@@ -35,10 +35,16 @@ fn scratch(test: &str) -> PathBuf {
 }
 
 fn tiny_args(out: &Path, extra: &[&str]) -> Vec<String> {
-    let mut a: Vec<String> = ["run", "--case", "cmp-pic/C-1.56-0.5-quick", "--quiet", "--out"]
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
+    let mut a: Vec<String> = [
+        "run",
+        "--case",
+        "cmp-pic/C-1.56-0.5-quick",
+        "--quiet",
+        "--out",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
     a.push(out.display().to_string());
     for s in TINY.iter().chain(extra) {
         a.push("--set".into());
@@ -48,10 +54,7 @@ fn tiny_args(out: &Path, extra: &[&str]) -> Vec<String> {
 }
 
 fn shockbed(args: &[String]) -> Output {
-    Command::new(BIN)
-        .args(args)
-        .output()
-        .expect("run shockbed")
+    Command::new(BIN).args(args).output().expect("run shockbed")
 }
 
 fn restart(from: &Path, out: &Path, sets: &[&str]) -> Output {
@@ -233,7 +236,11 @@ fn every_run_leaves_a_checkpoint_and_another_case_is_refused() {
     // the same through an override
     let o = restart(&a, &c, &["column.length=0.03"]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    assert!(stderr(&o).contains("column.length = 0.02"), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("column.length = 0.02"),
+        "{}",
+        stderr(&o)
+    );
 
     // not a run folder (no case.toml): bad input
     let o = restart(&dir.join("nowhere"), &c, &[]);

@@ -78,7 +78,11 @@ fn identity(case: &CmpPicCase) -> Vec<(&'static str, String)> {
             "column.span",
             format!(
                 "[{}]",
-                c.span.iter().map(|&s| num(s)).collect::<Vec<_>>().join(", ")
+                c.span
+                    .iter()
+                    .map(|&s| num(s))
+                    .collect::<Vec<_>>()
+                    .join(", ")
             ),
         ),
         ("grid.dx", num(case.grid.dx)),
@@ -367,7 +371,9 @@ pub fn read<const D: usize>(
     }
     let stored = u64::from_le_bytes(tail.try_into().unwrap_or([0; 8]));
     if stored != checksum(body) {
-        return Err(bad("checksum mismatch: the file is corrupt or truncated".into()));
+        return Err(bad(
+            "checksum mismatch: the file is corrupt or truncated".into()
+        ));
     }
     let dimension = r.u32().map_err(bad)? as usize;
     let mismatch = |key: &str, saved: &str, now: &str| -> Error {
@@ -397,7 +403,11 @@ pub fn read<const D: usize>(
         }
     }
     let count = r.u64().map_err(bad)? as usize;
-    let cells: usize = case.cells().iter().map(|&n| n + 2 * crate::gas::grid::GHOST).product();
+    let cells: usize = case
+        .cells()
+        .iter()
+        .map(|&n| n + 2 * crate::gas::grid::GHOST)
+        .product();
     let law = setup::contact_law(case);
     let (gas, saved, coupling, state) = decode::<D>(&mut r, law).map_err(bad)?;
     if saved.parcels.len() != count {
