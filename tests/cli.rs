@@ -27,17 +27,64 @@ fn default_run_writes_every_output() {
         "summary.json",
         "profiles.csv",
         "history.csv",
-        "plots/theta_profiles.png",
-        "plots/gas_velocity.png",
-        "plots/theta_plateau.png",
+        "parcels.csv",
+        "checkpoint.bin",
+        "vtk/series.pvd",
+        "vtk/parcels_0000.vtu",
+        "vtk/fields_0000.vti",
+        "plots/theta.png",
+        "plots/u_p_profile.png",
+        "plots/phi_profile.png",
+        "plots/w_cf.png",
+        "plots/u_f.png",
+        "plots/probes.png",
+        "plots/p_upstream.png",
+        "plots/parcels_velocity.png",
     ] {
         assert!(out.join(f).is_file(), "missing {f}");
     }
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
-    assert_eq!(summary["name"], "C-1.56-0.5");
-    assert_eq!(summary["model"], "infiltration");
-    assert_eq!(summary["steps"], 120_000);
+    assert_eq!(summary["name"], "C-1.56-0.5-quick");
+    assert_eq!(summary["model"], "cmp-pic");
+    let profiles = std::fs::read_to_string(out.join("profiles.csv")).unwrap();
+    assert_eq!(
+        profiles.lines().next().unwrap(),
+        "t,x,chi,theta,p,rho,u_f,T,phi,eps,u_p"
+    );
+    let history = std::fs::read_to_string(out.join("history.csv")).unwrap();
+    let header = history.lines().next().unwrap();
+    for column in [
+        "x_cf",
+        "x_cf_tail",
+        "x_cf_head",
+        "w_cf",
+        "u_comp",
+        "theta_plateau",
+        "P_upstream",
+        "p_probe_0",
+        "p_probe_10",
+        "momentum_total",
+    ] {
+        assert!(
+            header.split(',').any(|h| h == column),
+            "{column} in {header}"
+        );
+    }
+    for key in [
+        "u_comp",
+        "V_CF",
+        "w_cf",
+        "theta_plateau",
+        "P_upstream_steady",
+        "phi0_measured",
+        "phi_comp_measured",
+        "phi0_3d",
+        "phi_comp_3d",
+        "phi0_eff",
+    ] {
+        assert!(summary[key].as_f64().is_some(), "{key} = {}", summary[key]);
+    }
 }
 
 #[test]
@@ -68,6 +115,8 @@ fn bad_input_exits_with_code_2_and_a_message() {
     assert_eq!(o.status.code(), Some(2));
     let o = shockbed(&[
         "run",
+        "--case",
+        "infiltration/C-1.56-0.5",
         "--set",
         "numerics.dt=1e-6",
         "--quiet",

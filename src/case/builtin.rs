@@ -7,7 +7,7 @@ use super::{CaseError, Source, nearest};
 static CASES: Dir<'static> = include_dir!("$CARGO_MANIFEST_DIR/cases");
 
 /// The case `run` uses when given none.
-pub const DEFAULT_CASE: &str = "infiltration/C-1.56-0.5";
+pub const DEFAULT_CASE: &str = "cmp-pic/C-1.56-0.5-quick";
 
 /// A built-in case: its name (path under `cases/` without `.toml`) and text.
 #[derive(Debug, Clone)]

@@ -108,7 +108,7 @@ impl Default for Column {
             dimension: 2,
             length: 0.1,
             upstream: 0.02,
-            span: vec![5e-3],
+            span: vec![10e-3],
             phi0: 0.5,
             phi_2d: None,
             phi_comp: 0.676,

@@ -249,12 +249,15 @@ pub struct Steady {
 }
 
 impl Steady {
-    /// The steady-window averages of the records where the front is defined; None with
-    /// fewer than 4 such records.
-    pub fn of(history: &[Record]) -> Option<Steady> {
+    /// The steady-window averages of the records where the front is defined and its head
+    /// has not passed `head_limit` (m: the wall that holds the parcels stops the bed ahead
+    /// of it); None with fewer than 4 such records.
+    pub fn of(history: &[Record], head_limit: f64) -> Option<Steady> {
         let valid: Vec<&Record> = history
             .iter()
-            .filter(|r| r.front.w_cf.is_finite() && r.front.x_cf.is_finite())
+            .filter(|r| {
+                r.front.w_cf.is_finite() && r.front.x_cf.is_finite() && r.front.x_head <= head_limit
+            })
             .collect();
         if valid.len() < 4 {
             return None;

@@ -21,6 +21,10 @@ use super::diagnostics::{Front, FrontSettings, Profile, Record, Steady};
 use super::setup;
 use super::stepper::CoupledSimulation;
 
+/// Steady-window averages use the records whose front head is within this fraction of
+/// the column from its initial face.
+pub const STEADY_FRACTION: f64 = 0.75;
+
 /// Header of `profiles.csv` (INTERFACE.md).
 pub const PROFILE_HEADER: [&str; 11] = [
     "t", "x", "chi", "theta", "p", "rho", "u_f", "T", "phi", "eps", "u_p",
@@ -526,7 +530,9 @@ fn results(
     let (p0, rho_p) = (case.gas.p0, case.column.rho_p);
     let p_r = case.p_r();
     let t_r = theory::reflected_temperature(case.shock.mach, case.gas.gamma, case.gas.t0);
-    let steady = Steady::of(records);
+    // the last quarter of the column is left out: the downstream wall stops the bed there
+    let head_limit = case.column_start() + STEADY_FRACTION * case.column.length;
+    let steady = Steady::of(records, head_limit);
     let get = |f: fn(&Steady) -> f64| steady.as_ref().map_or(f64::NAN, f);
     let u_comp = get(|s| s.u_comp);
     let v_cf = get(|s| s.v_cf);
