@@ -4,11 +4,9 @@ use crate::case::cmp_pic::{
     Arrangement, CmpPicCase, DragIntegration, DragLawName, EndKind, EnergyNozzling, GasStart,
     PorosityMap as MapName,
 };
-use crate::case::gas::{ReconstructionName, RiemannName};
 use crate::error::{Error, Result};
 use crate::gas::{
-    Boundaries, Boundary, Grid, IdealGas, InflowState, Numerics, Porosity, ReconstructionKind,
-    RiemannKind, Scales, Slab, Solver, post_shock,
+    Boundaries, Boundary, Grid, IdealGas, InflowState, Porosity, Scales, Slab, Solver, post_shock,
 };
 use crate::parcels::store::MassModel;
 use crate::parcels::verlet::smallest_contact_time;
@@ -157,18 +155,11 @@ pub fn gas_solver<const D: usize>(case: &CmpPicCase) -> Result<Solver<D>> {
         velocity: gas.sound_speed(reference.rho, reference.p),
         p: reference.p,
     };
-    let numerics = Numerics {
-        reconstruction: match case.numerics.reconstruction {
-            ReconstructionName::Weno5 => ReconstructionKind::Weno5,
-            ReconstructionName::Wenoz => ReconstructionKind::WenoZ,
-            ReconstructionName::FirstOrder => ReconstructionKind::FirstOrder,
-        },
-        riemann: match case.numerics.riemann {
-            RiemannName::Hll => RiemannKind::Hll,
-            RiemannName::Hllc => RiemannKind::Hllc,
-        },
-        cfl: case.numerics.cfl,
-    };
+    let numerics = crate::gas::run::numerics(
+        case.numerics.reconstruction,
+        case.numerics.riemann,
+        case.numerics.cfl,
+    );
     let dx = grid.dx[0];
     let gas_velocity = case.initial.gas_velocity;
     Solver::new(grid, gas, numerics, boundaries, porosity, scales, |x| {

@@ -213,17 +213,16 @@ pub enum StepError {
 }
 
 impl<const D: usize> CoupledSimulation<D> {
-    /// Couples a gas solver and a DEM simulation; deposits the parcels and gives the gas
-    /// their porosity, keeping its primitive state (ρ, u, P).
-    pub fn new(
+    /// The two solvers side by side, nothing deposited yet.
+    fn unfilled(
         gas: Solver<D>,
         dem: Simulation<D>,
         options: CouplingOptions,
         periodic: [bool; D],
-    ) -> Result<Self, StepError> {
+    ) -> Self {
         let len = gas.grid().padded_len();
         let n = dem.parcels.len();
-        let mut sim = Self {
+        Self {
             gas,
             dem,
             options,
@@ -237,7 +236,18 @@ impl<const D: usize> CoupledSimulation<D> {
             scratch: Vec::new(),
             transfers: EnergyTransfers::default(),
             timing: Timing::default(),
-        };
+        }
+    }
+
+    /// Couples a gas solver and a DEM simulation; deposits the parcels and gives the gas
+    /// their porosity, keeping its primitive state (ρ, u, P).
+    pub fn new(
+        gas: Solver<D>,
+        dem: Simulation<D>,
+        options: CouplingOptions,
+        periodic: [bool; D],
+    ) -> Result<Self, StepError> {
+        let mut sim = Self::unfilled(gas, dem, options, periodic);
         let eps = sim.deposit();
         sim.gas.set_initial_porosity(eps).map_err(StepError::Gas)?;
         if D == 2 && options.normalise {
@@ -580,23 +590,10 @@ impl<const D: usize> CoupledSimulation<D> {
         periodic: [bool; D],
         saved: CouplingState,
     ) -> Result<Self, StepError> {
-        let len = gas.grid().padded_len();
-        let n = dem.parcels.len();
-        let mut sim = Self {
-            gas,
-            dem,
-            options,
-            periodic,
-            solid: vec![0.0; len],
-            parcel_mass: vec![0.0; len],
-            parcel_momentum: std::array::from_fn(|_| vec![0.0; len]),
-            depth: saved.depth,
-            frozen: vec![Frozen::default(); n],
-            gradient: std::array::from_fn(|_| vec![0.0; len]),
-            scratch: Vec::new(),
-            transfers: saved.transfers,
-            timing: saved.timing,
-        };
+        let mut sim = Self::unfilled(gas, dem, options, periodic);
+        sim.depth = saved.depth;
+        sim.transfers = saved.transfers;
+        sim.timing = saved.timing;
         let eps = sim.deposit();
         sim.gas.set_porosity(eps).map_err(StepError::Gas)?;
         Ok(sim)

@@ -249,18 +249,11 @@ pub fn setup<const D: usize>(case: &GasCase) -> Result<Setup<D>> {
         velocity: gas.sound_speed(rho_ref, p_ref),
         p: p_ref,
     };
-    let numerics = Numerics {
-        reconstruction: match case.numerics.reconstruction {
-            ReconstructionName::Weno5 => ReconstructionKind::Weno5,
-            ReconstructionName::Wenoz => ReconstructionKind::WenoZ,
-            ReconstructionName::FirstOrder => ReconstructionKind::FirstOrder,
-        },
-        riemann: match case.numerics.riemann {
-            RiemannName::Hll => RiemannKind::Hll,
-            RiemannName::Hllc => RiemannKind::Hllc,
-        },
-        cfl: case.numerics.cfl,
-    };
+    let numerics = numerics(
+        case.numerics.reconstruction,
+        case.numerics.riemann,
+        case.numerics.cfl,
+    );
     let dx = grid.dx[0];
     let solver = Solver::new(grid, gas, numerics, boundaries, porosity, scales, |x| {
         init.cell_average(x[0] - 0.5 * dx, x[0] + 0.5 * dx)
@@ -304,6 +297,22 @@ pub fn setup<const D: usize>(case: &GasCase) -> Result<Setup<D>> {
         _ => None,
     };
     Ok(Setup { solver, reference })
+}
+
+/// The solver's numerics from the case-file names.
+pub fn numerics(reconstruction: ReconstructionName, riemann: RiemannName, cfl: f64) -> Numerics {
+    Numerics {
+        reconstruction: match reconstruction {
+            ReconstructionName::Weno5 => ReconstructionKind::Weno5,
+            ReconstructionName::Wenoz => ReconstructionKind::WenoZ,
+            ReconstructionName::FirstOrder => ReconstructionKind::FirstOrder,
+        },
+        riemann: match riemann {
+            RiemannName::Hll => RiemannKind::Hll,
+            RiemannName::Hllc => RiemannKind::Hllc,
+        },
+        cfl,
+    }
 }
 
 fn unstable(e: &NonPhysical) -> Error {
