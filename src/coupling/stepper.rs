@@ -15,6 +15,8 @@
 
 use std::time::Instant;
 
+use rayon::prelude::*;
+
 use crate::gas::{NonPhysical, Solver};
 use crate::parcels::store::contact_measure;
 use crate::parcels::{ExternalAcceleration, Instability, Parcels, Simulation};
@@ -131,14 +133,36 @@ pub struct Timing {
     pub coupling: f64,
 }
 
+/// Parcels per rayon task in the drag hook.
+const KICK_CHUNK: usize = 1024;
+
 /// The DEM hook of one gas step: applies the frozen drag and pressure gradient at every
 /// evaluation and sums each kick's impulse and work.
+///
+/// `frozen` is in the parcels' storage order of `ids`; when a neighbour rebuild has
+/// reordered the parcels, the hook reorders `frozen` the same way first (by id), so the hot
+/// loop walks both arrays in step, in parallel chunks (each parcel is independent, so the
+/// result does not depend on the thread count).
 struct Kicks<'a, const D: usize> {
-    frozen: &'a mut [Frozen<D>],
+    frozen: &'a mut Vec<Frozen<D>>,
+    ids: &'a mut Vec<u32>,
     /// Evaluation counter within the step (0 ..= substeps).
     call: u64,
     substeps: u64,
     h: f64,
+}
+
+/// Reorders `frozen` (in the order of `ids`) to the order `new_ids`, and records it.
+fn follow_order<const D: usize>(frozen: &mut Vec<Frozen<D>>, ids: &mut Vec<u32>, new_ids: &[u32]) {
+    let mut slot = vec![0u32; ids.len()];
+    for (i, &id) in ids.iter().enumerate() {
+        slot[id as usize] = i as u32;
+    }
+    *frozen = new_ids
+        .iter()
+        .map(|&id| frozen[slot[id as usize] as usize])
+        .collect();
+    ids.copy_from_slice(new_ids);
 }
 
 impl<const D: usize> ExternalAcceleration<D> for Kicks<'_, D> {
@@ -151,27 +175,36 @@ impl<const D: usize> ExternalAcceleration<D> for Kicks<'_, D> {
             self.h
         };
         self.call += 1;
-        for (i, a) in acceleration.iter_mut().enumerate() {
-            let f = &mut self.frozen[parcels.id[i] as usize];
-            let v = parcels.velocity[i];
-            let m = parcels.mass[i];
-            let mut impulse = [0.0; D];
-            for k in 0..D {
-                let drag = f.drag_rate * (f.gas_velocity[k] - v[k]);
-                a[k] += drag + f.pressure_acceleration[k];
-                impulse[k] = m * tau * drag;
-            }
-            let mut work = 0.0;
-            let mut pressure_work = 0.0;
-            for k in 0..D {
-                let mean = v[k] + 0.5 * tau * a[k];
-                work += impulse[k] * mean;
-                pressure_work += m * tau * f.pressure_acceleration[k] * mean;
-                f.impulse[k] += impulse[k];
-            }
-            f.work += work;
-            f.pressure_work += pressure_work;
+        if parcels.id != *self.ids {
+            follow_order(self.frozen, self.ids, &parcels.id);
         }
+        acceleration
+            .par_chunks_mut(KICK_CHUNK)
+            .zip(self.frozen.par_chunks_mut(KICK_CHUNK))
+            .enumerate()
+            .for_each(|(chunk, (accelerations, frozen))| {
+                let start = chunk * KICK_CHUNK;
+                for (j, (a, f)) in accelerations.iter_mut().zip(frozen).enumerate() {
+                    let v = parcels.velocity[start + j];
+                    let m = parcels.mass[start + j];
+                    let mut impulse = [0.0; D];
+                    for k in 0..D {
+                        let drag = f.drag_rate * (f.gas_velocity[k] - v[k]);
+                        a[k] += drag + f.pressure_acceleration[k];
+                        impulse[k] = m * tau * drag;
+                    }
+                    let mut work = 0.0;
+                    let mut pressure_work = 0.0;
+                    for k in 0..D {
+                        let mean = v[k] + 0.5 * tau * a[k];
+                        work += impulse[k] * mean;
+                        pressure_work += m * tau * f.pressure_acceleration[k] * mean;
+                        f.impulse[k] += impulse[k];
+                    }
+                    f.work += work;
+                    f.pressure_work += pressure_work;
+                }
+            });
     }
 }
 
@@ -189,7 +222,10 @@ pub struct CoupledSimulation<const D: usize> {
     parcel_momentum: [Vec<f64>; D],
     /// Gas depth the parcels' mass stands for in 2D (m); 1 in 3D (SPEC §3.3 normalisation).
     depth: f64,
+    /// What each parcel carries through the gas step, in the storage order of `frozen_ids`.
     frozen: Vec<Frozen<D>>,
+    /// Parcel ids in the order of `frozen`.
+    frozen_ids: Vec<u32>,
     gradient: [Vec<f64>; D],
     scratch: Vec<f64>,
     transfers: EnergyTransfers,
@@ -222,6 +258,7 @@ impl<const D: usize> CoupledSimulation<D> {
     ) -> Self {
         let len = gas.grid().padded_len();
         let n = dem.parcels.len();
+        let frozen_ids = dem.parcels.id.clone();
         Self {
             gas,
             dem,
@@ -232,6 +269,7 @@ impl<const D: usize> CoupledSimulation<D> {
             parcel_momentum: std::array::from_fn(|_| vec![0.0; len]),
             depth: 1.0,
             frozen: vec![Frozen::default(); n],
+            frozen_ids,
             gradient: std::array::from_fn(|_| vec![0.0; len]),
             scratch: Vec::new(),
             transfers: EnergyTransfers::default(),
@@ -323,6 +361,7 @@ impl<const D: usize> CoupledSimulation<D> {
             f.iter_mut().for_each(|v| *v = 0.0);
         }
         let p = &self.dem.parcels;
+        self.frozen_ids.clone_from(&p.id);
         for i in 0..p.len() {
             let stencil = Stencil::new(grid, self.periodic, p.position[i]);
             stencil.deposit(
@@ -333,7 +372,7 @@ impl<const D: usize> CoupledSimulation<D> {
             for k in 0..D {
                 stencil.deposit(&mut self.parcel_momentum[k], p.mass[i] * p.velocity[i][k]);
             }
-            self.frozen[p.id[i] as usize].stencil = stencil;
+            self.frozen[i].stencil = stencil;
         }
         for _ in 0..self.options.smoothing {
             smooth(grid, self.periodic, &mut self.solid, &mut self.scratch);
@@ -365,7 +404,7 @@ impl<const D: usize> CoupledSimulation<D> {
         rate_sum.clear();
         rate_sum.resize(grid.padded_len(), 0.0);
         for i in 0..p.len() {
-            let f = &mut self.frozen[p.id[i] as usize];
+            let f = &mut self.frozen[i];
             let s = &f.stencil;
             let mut slip2 = 0.0;
             for k in 0..D {
@@ -432,7 +471,7 @@ impl<const D: usize> CoupledSimulation<D> {
         }
         let p = &self.dem.parcels;
         for i in 0..p.len() {
-            let f = &mut self.frozen[p.id[i] as usize];
+            let f = &mut self.frozen[i];
             f.drag_rate *= f.stencil.interpolate(factor);
         }
     }
@@ -465,7 +504,7 @@ impl<const D: usize> CoupledSimulation<D> {
         if self.options.frozen_bed {
             let p = &self.dem.parcels;
             for i in 0..p.len() {
-                let f = &mut self.frozen[p.id[i] as usize];
+                let f = &mut self.frozen[i];
                 for k in 0..D {
                     f.impulse[k] = p.mass[i] * dt * f.drag_rate * f.gas_velocity[k];
                 }
@@ -477,6 +516,7 @@ impl<const D: usize> CoupledSimulation<D> {
             self.dem.refresh_forces();
             let mut kicks = Kicks {
                 frozen: &mut self.frozen,
+                ids: &mut self.frozen_ids,
                 call: 0,
                 substeps,
                 h,
