@@ -454,6 +454,7 @@ fn run_in<const D: usize>(
     r.insert("stopped_by_front".into(), stopped_by_front.into());
     r.insert("gas_steps".into(), sim.gas.steps().into());
     r.insert("dem_steps".into(), sim.dem.steps.into());
+    r.insert("neighbour_rebuilds".into(), sim.dem.rebuilds.into());
     r.insert("dt_dem_max".into(), json_number(sim.options().dem_dt));
     r.insert("setup_seconds".into(), json_number(setup_seconds));
     r.insert(

@@ -82,7 +82,6 @@ pub struct CouplingOptions {
 /// What a parcel carries through one gas step (indexed by parcel id).
 #[derive(Clone, Copy, Debug)]
 struct Frozen<const D: usize> {
-    stencil: Stencil,
     /// Drag rate D_i (1/s), or D_i times the implicit relaxation factor.
     drag_rate: f64,
     /// ū_f,i (m/s).
@@ -100,7 +99,6 @@ struct Frozen<const D: usize> {
 impl<const D: usize> Default for Frozen<D> {
     fn default() -> Self {
         Self {
-            stencil: Stencil::default(),
             drag_rate: 0.0,
             gas_velocity: [0.0; D],
             pressure_acceleration: [0.0; D],
@@ -145,6 +143,7 @@ const KICK_CHUNK: usize = 1024;
 /// result does not depend on the thread count).
 struct Kicks<'a, const D: usize> {
     frozen: &'a mut Vec<Frozen<D>>,
+    stencils: &'a mut Vec<Stencil>,
     ids: &'a mut Vec<u32>,
     /// Evaluation counter within the step (0 ..= substeps).
     call: u64,
@@ -152,16 +151,21 @@ struct Kicks<'a, const D: usize> {
     h: f64,
 }
 
-/// Reorders `frozen` (in the order of `ids`) to the order `new_ids`, and records it.
-fn follow_order<const D: usize>(frozen: &mut Vec<Frozen<D>>, ids: &mut Vec<u32>, new_ids: &[u32]) {
+/// Reorders `frozen` and `stencils` (in the order of `ids`) to the order `new_ids`, and
+/// records it.
+fn follow_order<const D: usize>(
+    frozen: &mut Vec<Frozen<D>>,
+    stencils: &mut Vec<Stencil>,
+    ids: &mut [u32],
+    new_ids: &[u32],
+) {
     let mut slot = vec![0u32; ids.len()];
     for (i, &id) in ids.iter().enumerate() {
         slot[id as usize] = i as u32;
     }
-    *frozen = new_ids
-        .iter()
-        .map(|&id| frozen[slot[id as usize] as usize])
-        .collect();
+    let old = |id: &u32| slot[*id as usize] as usize;
+    *frozen = new_ids.iter().map(|id| frozen[old(id)]).collect();
+    *stencils = new_ids.iter().map(|id| stencils[old(id)]).collect();
     ids.copy_from_slice(new_ids);
 }
 
@@ -176,7 +180,7 @@ impl<const D: usize> ExternalAcceleration<D> for Kicks<'_, D> {
         };
         self.call += 1;
         if parcels.id != *self.ids {
-            follow_order(self.frozen, self.ids, &parcels.id);
+            follow_order(self.frozen, self.stencils, self.ids, &parcels.id);
         }
         acceleration
             .par_chunks_mut(KICK_CHUNK)
@@ -224,6 +228,9 @@ pub struct CoupledSimulation<const D: usize> {
     depth: f64,
     /// What each parcel carries through the gas step, in the storage order of `frozen_ids`.
     frozen: Vec<Frozen<D>>,
+    /// Each parcel's cloud-in-cell stencil at tⁿ, in the same order (apart from `frozen`,
+    /// which the DEM hook streams through at every sub-step).
+    stencils: Vec<Stencil>,
     /// Parcel ids in the order of `frozen`.
     frozen_ids: Vec<u32>,
     gradient: [Vec<f64>; D],
@@ -269,6 +276,7 @@ impl<const D: usize> CoupledSimulation<D> {
             parcel_momentum: std::array::from_fn(|_| vec![0.0; len]),
             depth: 1.0,
             frozen: vec![Frozen::default(); n],
+            stencils: vec![Stencil::default(); n],
             frozen_ids,
             gradient: std::array::from_fn(|_| vec![0.0; len]),
             scratch: Vec::new(),
@@ -372,7 +380,7 @@ impl<const D: usize> CoupledSimulation<D> {
             for k in 0..D {
                 stencil.deposit(&mut self.parcel_momentum[k], p.mass[i] * p.velocity[i][k]);
             }
-            self.frozen[i].stencil = stencil;
+            self.stencils[i] = stencil;
         }
         for _ in 0..self.options.smoothing {
             smooth(grid, self.periodic, &mut self.solid, &mut self.scratch);
@@ -405,7 +413,7 @@ impl<const D: usize> CoupledSimulation<D> {
         rate_sum.resize(grid.padded_len(), 0.0);
         for i in 0..p.len() {
             let f = &mut self.frozen[i];
-            let s = &f.stencil;
+            let s = &self.stencils[i];
             let mut slip2 = 0.0;
             for k in 0..D {
                 f.gas_velocity[k] = s.interpolate(&prim.u[k]);
@@ -469,10 +477,8 @@ impl<const D: usize> CoupledSimulation<D> {
                 1.0
             };
         }
-        let p = &self.dem.parcels;
-        for i in 0..p.len() {
-            let f = &mut self.frozen[i];
-            f.drag_rate *= f.stencil.interpolate(factor);
+        for (f, s) in self.frozen.iter_mut().zip(&self.stencils) {
+            f.drag_rate *= s.interpolate(factor);
         }
     }
 
@@ -516,6 +522,7 @@ impl<const D: usize> CoupledSimulation<D> {
             self.dem.refresh_forces();
             let mut kicks = Kicks {
                 frozen: &mut self.frozen,
+                stencils: &mut self.stencils,
                 ids: &mut self.frozen_ids,
                 call: 0,
                 substeps,
@@ -537,11 +544,11 @@ impl<const D: usize> CoupledSimulation<D> {
         let mut energy = vec![0.0; len];
         let mut step_work = 0.0;
         let mut step_pressure_work = 0.0;
-        for f in &self.frozen {
+        for (f, s) in self.frozen.iter().zip(&self.stencils) {
             for k in 0..D {
-                f.stencil.deposit(&mut momentum[k], -f.impulse[k]);
+                s.deposit(&mut momentum[k], -f.impulse[k]);
             }
-            f.stencil.deposit(&mut energy, -f.work);
+            s.deposit(&mut energy, -f.work);
             step_work += f.work;
             step_pressure_work += f.pressure_work;
         }
