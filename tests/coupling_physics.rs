@@ -272,3 +272,49 @@ fn quick_shock_tube_meets_the_kinematics_and_momentum_checks() {
     let phi_comp = summary["phi_comp_measured"].as_f64().unwrap();
     assert!(phi_comp > phi0 + 0.02, "φ0 {phi0}, φ_comp {phi_comp}");
 }
+
+#[test]
+fn gas_through_a_fixed_2d_bed_is_slowed_as_ergun_says_at_the_3d_porosity() {
+    // A periodic lattice of 0.9 mm discs (2D fraction 0.636, ε3D = 0.742 by Eq 21) held
+    // fixed, gas moving at 1 m/s through it: with uniform ε and no pressure gradient the
+    // momentum balance is ερ du/dt = −β(u) u with Ergun's β = a + b u at ε3D, so
+    // u(t) = A u0 e^{−At} / (A + B u0 (1 − e^{−At})), A = a/(ερ), B = b/(ερ). This is the
+    // resistance a steady flow would meet: without SPEC §3.3's normalisation the 2D bed
+    // would be 1.3-1.8× too resistant.
+    let case = cmp_pic(
+        "validation/cmp-pic-closed-box",
+        &[
+            "column.length=0.01",
+            "column.d_min=9e-4",
+            "column.d_max=9e-4",
+            "parcels.mass_model=\"sphere\"",
+            "coupling.porosity_map=\"eq21\"",
+            "coupling.frozen_bed=true",
+            "initial.gas_velocity=1.0",
+            "numerics.cfl=0.05",
+        ],
+    );
+    let mut sim = setup::simulation::<2>(&case).unwrap().0;
+    let grid = sim.gas.grid().clone();
+    let eps = sim.gas.porosity().eps[grid.index([3, 2])];
+    let rho = case.gas.p0 / (case.gas.r_gas * case.gas.t0);
+    let (mu, d) = (case.gas.mu, case.column.d_p);
+    let a = 150.0 * (1.0 - eps).powi(2) * mu / (eps * d * d);
+    let b = 1.75 * (1.0 - eps) * rho / d;
+    let (rate_a, rate_b) = (a / (eps * rho), b / (eps * rho));
+    let u0 = case.initial.gas_velocity;
+    assert!((eps - 0.742).abs() < 0.01, "ε3D of the bed {eps}");
+    assert!(b * u0 > 0.1 * a, "both Ergun terms must matter");
+    for k in 1..=3 {
+        let t = k as f64 / rate_a;
+        run_to(&mut sim, t);
+        let totals = sim.gas.totals();
+        let u = totals.momentum[0] / totals.mass;
+        let decay = (-rate_a * t).exp();
+        let exact = rate_a * u0 * decay / (rate_a + rate_b * u0 * (1.0 - decay));
+        assert!(
+            (u / exact - 1.0).abs() < 0.01,
+            "t = {t:e} s: u = {u} m/s, Ergun {exact} m/s (ε {eps})"
+        );
+    }
+}

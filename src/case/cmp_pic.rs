@@ -244,7 +244,8 @@ impl Default for Coupling {
 pub enum EndKind {
     /// Zero gradient, non-reflective (SPEC §3.4).
     Transmissive,
-    /// Holds the post-shock state (upstream end only).
+    /// Holds the gas that starts next to it: the post-shock state behind a shock, the
+    /// uniform state otherwise (upstream end only).
     Inflow,
     /// Wraps along x (both ends; the closed box).
     Periodic,

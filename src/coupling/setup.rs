@@ -123,13 +123,22 @@ pub fn gas_solver<const D: usize>(case: &CmpPicCase) -> Result<Solver<D>> {
     let behind = post_shock(&gas, case.shock.mach, ahead);
     let uniform = case.initial.gas == GasStart::Uniform;
     let shock_at = case.column_start() - case.shock.offset;
+    // an inflow end holds the gas that starts next to it
+    let upstream = if uniform {
+        Slab {
+            u: case.initial.gas_velocity,
+            ..ahead
+        }
+    } else {
+        behind
+    };
     let end = |kind: EndKind| match kind {
         EndKind::Transmissive => Boundary::Transmissive,
         EndKind::Periodic => Boundary::Periodic,
         EndKind::Inflow => Boundary::Inflow(InflowState {
-            rho: behind.rho,
-            u: behind.u,
-            p: behind.p,
+            rho: upstream.rho,
+            u: upstream.u,
+            p: upstream.p,
         }),
     };
     let boundaries = Boundaries {

@@ -467,7 +467,13 @@ impl<const D: usize> CoupledSimulation<D> {
             factor[c] = if self.parcel_mass[c] > 0.0 {
                 let mean_rate = factor[c] / self.parcel_mass[c];
                 let beta = momentum_coefficient(mean_rate, eps[c], self.options.particle_density);
-                let lambda = (beta / (eps[c] * prim.rho[c]) + mean_rate) * dt;
+                // a frozen bed does not take up the slip itself
+                let parcel_rate = if self.options.frozen_bed {
+                    0.0
+                } else {
+                    mean_rate
+                };
+                let lambda = (beta / (eps[c] * prim.rho[c]) + parcel_rate) * dt;
                 if lambda > 1e-12 {
                     -(-lambda).exp_m1() / lambda
                 } else {
