@@ -105,9 +105,10 @@ fn frozen_packed_bed_in_gas_at_rest_stays_at_rest() {
         .interior_indices()
         .map(|c| (prim.p[c] / case.gas.p0 - 1.0).abs())
         .fold(0.0, f64::max);
-    // an ε reconstructed on each side instead of shared faces drives ~100 m/s here
-    assert!(u_max < 1e-6, "spurious gas velocity {u_max} m/s");
-    assert!(p_dev < 1e-9, "pressure deviation {p_dev}");
+    // round-off (measured 3e-13 m/s); an ε reconstructed on each side instead of shared
+    // faces drives ~100 m/s here
+    assert!(u_max < 1e-10, "spurious gas velocity {u_max} m/s");
+    assert!(p_dev < 1e-12, "pressure deviation {p_dev}");
 }
 
 #[test]
@@ -233,11 +234,11 @@ fn shock_through_a_frozen_bed_in_2d_equals_the_1d_gas_solver() {
     let same = distance(&p_1d);
     let without = distance(&p_no_bed);
     assert!(
-        same < 2e-3,
+        same < 1e-3,
         "L1 distance from the 1D solver with the bed's ε: {same}"
     );
     assert!(
-        without > 0.05,
+        without > 0.2,
         "L1 distance from a 1D run without the bed: {without}"
     );
 }

@@ -197,7 +197,7 @@ pub fn gas_solver<const D: usize>(case: &CmpPicCase) -> Result<Solver<D>> {
             .primitive()
         }
     })
-    .map_err(|e| gas_unstable(&e))
+    .map_err(|e| crate::gas::run::unstable(&e))
 }
 
 /// The coupling options of a case.
@@ -281,25 +281,10 @@ pub fn simulation<const D: usize>(case: &CmpPicCase) -> Result<(CoupledSimulatio
     Ok((sim, residual))
 }
 
-fn gas_unstable(e: &crate::gas::NonPhysical) -> Error {
-    Error::Unstable {
-        t: e.t,
-        location: format!("gas cell {:?} (x = {:?} m)", e.cell, e.position),
-        detail: format!(
-            "rho = {:e} kg/m3, u = {:?} m/s, p = {:e} Pa",
-            e.rho, e.u, e.p
-        ),
-    }
-}
-
 /// The run error of a failed coupled step: where and when.
 pub fn unstable(e: &StepError) -> Error {
     match e {
-        StepError::Gas(g) => gas_unstable(g),
-        StepError::Parcels(p) => Error::Unstable {
-            t: p.time,
-            location: format!("parcels near x = {:?} m", p.location),
-            detail: p.detail.clone(),
-        },
+        StepError::Gas(g) => crate::gas::run::unstable(g),
+        StepError::Parcels(p) => crate::parcels::run::unstable(p.clone()),
     }
 }

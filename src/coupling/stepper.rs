@@ -17,7 +17,7 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
-use crate::gas::{NonPhysical, Solver};
+use crate::gas::{NonPhysical, Solver, Sources};
 use crate::parcels::store::contact_measure;
 use crate::parcels::{ExternalAcceleration, Instability, Parcels, Simulation};
 use crate::theory;
@@ -542,59 +542,66 @@ impl<const D: usize> CoupledSimulation<D> {
         self.timing.coupling += (dem_start - start).as_secs_f64();
         self.timing.parcels += (exchange_start - dem_start).as_secs_f64();
         // (3) the exchange as a constant source of the gas step, deposited with the
-        // stencils of tⁿ where the drag was evaluated
+        // stencils of tⁿ where the drag was evaluated (into the gas's own source arrays,
+        // taken out for the filling so nothing is allocated per step)
         let grid = self.gas.grid().clone();
-        let len = grid.padded_len();
         let volume = grid.cell_volume();
-        let mut momentum: [Vec<f64>; D] = std::array::from_fn(|_| vec![0.0; len]);
-        let mut energy = vec![0.0; len];
+        let mut sources = std::mem::replace(self.gas.sources_mut(), Sources::zeros(0));
+        for field in sources
+            .momentum
+            .iter_mut()
+            .chain(sources.particle_velocity.iter_mut())
+            .chain(std::iter::once(&mut sources.energy))
+        {
+            field.fill(0.0);
+        }
         let mut step_work = 0.0;
         let mut step_pressure_work = 0.0;
         for (f, s) in self.frozen.iter().zip(&self.stencils) {
             for k in 0..D {
-                s.deposit(&mut momentum[k], -f.impulse[k]);
+                s.deposit(&mut sources.momentum[k], -f.impulse[k]);
             }
-            s.deposit(&mut energy, -f.work);
+            s.deposit(&mut sources.energy, -f.work);
             step_work += f.work;
             step_pressure_work += f.pressure_work;
         }
         let normalise = D == 2 && self.options.normalise;
         let rho_p = self.options.particle_density;
         let inv_dt = 1.0 / dt;
-        let eps_old = self.gas.porosity().eps.clone();
-        let mut mean_velocity: [Vec<f64>; D] = std::array::from_fn(|_| vec![0.0; len]);
         let mut nozzling = 0.0;
         let prim = self.gas.primitives();
-        let gradient = &self.gas.porosity().gradient;
+        let porosity = self.gas.porosity();
         for c in grid.interior_indices() {
             let mass = self.parcel_mass[c];
             let scale = if normalise {
                 if mass > 0.0 {
-                    (1.0 - eps_old[c]) * rho_p / mass
+                    (1.0 - porosity.eps[c]) * rho_p / mass
                 } else {
                     0.0
                 }
             } else {
                 1.0 / volume
             } * inv_dt;
-            for m in momentum.iter_mut() {
+            for m in sources.momentum.iter_mut() {
                 m[c] *= scale;
             }
-            energy[c] *= scale;
+            sources.energy[c] *= scale;
             if !self.options.pdv && mass > 0.0 {
                 for k in 0..D {
                     let u = self.parcel_momentum[k][c] / mass;
-                    mean_velocity[k][c] = u;
-                    nozzling += prim.p[c] * u * gradient[k][c];
+                    sources.particle_velocity[k][c] = u;
+                    nozzling += prim.p[c] * u * porosity.gradient[k][c];
                 }
             }
         }
         let eps_new = if self.options.pdv {
             let eps_new = self.deposit();
+            // the gas still holds εⁿ until set_porosity below
             let prim = self.gas.primitives();
+            let eps_old = &self.gas.porosity().eps;
             for c in grid.interior_indices() {
                 let source = -prim.p[c] * (eps_new[c] - eps_old[c]) * inv_dt;
-                energy[c] += source;
+                sources.energy[c] += source;
                 nozzling += source;
             }
             Some(eps_new)
@@ -604,10 +611,7 @@ impl<const D: usize> CoupledSimulation<D> {
         self.transfers.drag_work += step_work;
         self.transfers.pressure_work += step_pressure_work;
         self.transfers.nozzling += nozzling * volume * dt * self.depth;
-        let sources = self.gas.sources_mut();
-        sources.momentum = momentum;
-        sources.energy = energy;
-        sources.particle_velocity = mean_velocity;
+        *self.gas.sources_mut() = sources;
         let gas_start = Instant::now();
         self.gas.step(dt).map_err(StepError::Gas)?;
         let deposit_start = Instant::now();

@@ -315,7 +315,8 @@ pub fn numerics(reconstruction: ReconstructionName, riemann: RiemannName, cfl: f
     }
 }
 
-fn unstable(e: &NonPhysical) -> Error {
+/// The run error of a non-physical gas state: where and when.
+pub(crate) fn unstable(e: &NonPhysical) -> Error {
     Error::Unstable {
         t: e.t,
         location: format!("cell {:?} (x = {:?} m)", e.cell, e.position),

@@ -187,7 +187,8 @@ fn collision_parcels<const D: usize>(case: &DemCase) -> Parcels<D> {
     parcels
 }
 
-fn unstable(instability: Instability) -> Error {
+/// The run error of an unstable DEM step: where and when.
+pub(crate) fn unstable(instability: Instability) -> Error {
     let location = instability
         .location
         .iter()
