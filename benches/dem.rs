@@ -8,7 +8,7 @@
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use shockbed::case::{self, Case, builtin};
-use shockbed::parcels::run::initial_state;
+use shockbed::drivers::dem::initial_state;
 use shockbed::parcels::verlet::smallest_contact_time;
 use shockbed::parcels::{ContactLaw, Domain, NoExternal, Parcels, Simulation};
 

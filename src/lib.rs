@@ -7,14 +7,12 @@
 
 pub mod case;
 pub mod coupling;
+pub mod drivers;
 pub mod error;
 pub mod gas;
 pub mod infiltration;
-pub mod interrupt;
 pub mod output;
 pub mod parcels;
-pub mod run;
-pub mod sweep;
 pub mod theory;
 
 pub use error::{Error, Result};

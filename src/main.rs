@@ -5,10 +5,11 @@ use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
+use shockbed::Error;
 use shockbed::case::{self, CaseError, Source, builtin};
-use shockbed::run::{RunContext, restart_case, run_case};
+use shockbed::drivers::sweep;
+use shockbed::drivers::{RunContext, restart_case, run_case};
 use shockbed::theory::{self, PaperConstants, TheoryInputs, TheoryRow};
-use shockbed::{Error, sweep};
 
 /// Shock waves driving gas through granular media: closed-form theory, the single-phase
 /// infiltration model, and (coming) CMP-PIC.
@@ -176,7 +177,7 @@ fn execute(command: Command) -> Result<(), Error> {
                 quiet: options.quiet,
                 threads: options.threads()?,
             };
-            shockbed::interrupt::install();
+            shockbed::drivers::interrupt::install();
             let report = match &restart {
                 Some(dir) => restart_case(&case, &ctx, dir)?,
                 None => run_case(&case, &ctx)?,

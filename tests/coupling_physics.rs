@@ -5,8 +5,8 @@
 mod common;
 
 use shockbed::case::{Case, CmpPicCase};
-use shockbed::coupling::setup;
 use shockbed::coupling::stepper::CoupledSimulation;
+use shockbed::drivers::cmp_pic::setup;
 
 fn cmp_pic(name: &str, overrides: &[&str]) -> CmpPicCase {
     match common::builtin_case(name, overrides) {
@@ -198,7 +198,9 @@ fn shock_through_a_frozen_bed_in_2d_equals_the_1d_gas_solver() {
         let Case::Gas(gas_case) = shockbed::case::load(&source, &[]).unwrap() else {
             unreachable!()
         };
-        let mut solver = shockbed::gas::run::setup::<1>(&gas_case).unwrap().solver;
+        let mut solver = shockbed::drivers::gas::setup::<1>(&gas_case)
+            .unwrap()
+            .solver;
         while solver.time() < t_end * (1.0 - 1e-14) {
             let dt = solver.stable_dt().min(t_end - solver.time());
             solver.step(dt).unwrap();

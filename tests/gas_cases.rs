@@ -9,7 +9,7 @@ use std::process::Command;
 use common::{builtin_case, temp_dir};
 use serde_json::Value;
 use shockbed::case::{self, Source};
-use shockbed::run::{RunContext, run_case};
+use shockbed::drivers::{RunContext, run_case};
 
 /// Runs a built-in case with overrides; returns its summary and output folder.
 fn run(name: &str, overrides: &[&str]) -> (Value, std::path::PathBuf) {

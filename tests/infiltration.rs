@@ -4,12 +4,13 @@
 mod common;
 
 use common::{builtin_case, temp_dir};
+use shockbed::Error;
 use shockbed::case::{Case, CaseError};
+use shockbed::drivers::sweep;
+use shockbed::drivers::{RunContext, RunReport, run_case};
 use shockbed::infiltration::diagnostics::gas_velocity;
 use shockbed::infiltration::similarity::Similarity;
 use shockbed::infiltration::{Problem, Simulation};
-use shockbed::run::{RunContext, RunReport, run_case};
-use shockbed::{Error, sweep};
 
 fn run(name: &str, overrides: &[&str]) -> shockbed::Result<RunReport> {
     let case = builtin_case(name, overrides);

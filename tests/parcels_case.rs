@@ -9,7 +9,7 @@ use std::path::PathBuf;
 use common::{builtin_case, temp_dir as out_dir};
 use serde_json::Value;
 use shockbed::case::{self, CaseError, Source, builtin};
-use shockbed::run::{RunContext, run_case};
+use shockbed::drivers::{RunContext, run_case};
 
 fn run_builtin(name: &str, overrides: &[&str], tag: &str) -> (PathBuf, Value) {
     let case = builtin_case(name, overrides);

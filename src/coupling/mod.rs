@@ -5,14 +5,10 @@
 //! The one place where [`crate::gas`] and [`crate::parcels`] meet: neither imports the
 //! other. The kernels are pure functions of a [`Grid`](crate::gas::Grid) and small values.
 
-pub mod checkpoint;
 pub mod cic;
 pub mod diagnostics;
 pub mod drag;
 pub mod gradient;
-pub mod plots;
-pub mod run;
-pub mod setup;
 pub mod stepper;
 
 pub use cic::{Stencil, smooth};

@@ -11,7 +11,6 @@ pub mod profile;
 pub mod recon;
 pub mod riemann;
 pub mod rk;
-pub mod run;
 pub mod solver;
 pub mod sources;
 pub mod state;

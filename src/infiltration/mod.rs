@@ -10,7 +10,6 @@ pub mod explicit;
 pub mod front;
 pub mod implicit;
 pub mod problem;
-pub mod run;
 pub mod similarity;
 pub mod simulation;
 

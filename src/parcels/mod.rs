@@ -15,7 +15,6 @@ pub mod forces;
 pub mod packing;
 pub mod profile;
 pub mod random;
-pub mod run;
 pub mod store;
 pub mod verlet;
 pub mod voronoi;

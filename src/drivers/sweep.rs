@@ -5,10 +5,10 @@ use std::path::Path;
 use rayon::prelude::*;
 
 use crate::case::{self, CaseError, builtin};
+use crate::drivers::{RunContext, run_case};
 use crate::error::{Error, Result};
 use crate::output::csv::CsvWriter;
 use crate::output::plot::{self, Chart, Series, Style};
-use crate::run::{RunContext, run_case};
 use crate::theory;
 
 /// One row of `sweep.csv`.

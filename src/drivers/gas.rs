@@ -6,25 +6,25 @@ use std::time::Instant;
 
 use serde_json::{Map, Value};
 
-use super::boundary::{Boundaries, Boundary, InflowState};
-use super::eos::IdealGas;
-use super::exact_riemann::ExactRiemann;
-use super::grid::Grid;
-use super::initial::{Initial, Slab, post_shock};
-use super::law::Primitive;
-use super::porosity::Porosity;
-use super::profile::Profile;
-use super::solver::{NonPhysical, Numerics, ReconstructionKind, RiemannKind, Scales, Solver};
 use crate::case::GasCase;
 use crate::case::gas::{
     BoundaryKind, InitialKind, PorosityProfile, ReconstructionName, RiemannName, StateSpec,
 };
+use crate::drivers::{RunContext, RunReport};
 use crate::error::{Error, Result};
+use crate::gas::boundary::{Boundaries, Boundary, InflowState};
+use crate::gas::eos::IdealGas;
+use crate::gas::exact_riemann::ExactRiemann;
+use crate::gas::grid::Grid;
+use crate::gas::initial::{Initial, Slab, post_shock};
+use crate::gas::law::Primitive;
+use crate::gas::porosity::Porosity;
+use crate::gas::profile::Profile;
+use crate::gas::solver::{NonPhysical, Numerics, ReconstructionKind, RiemannKind, Scales, Solver};
 use crate::output::csv::CsvWriter;
 use crate::output::plot::{self, Chart, Series, Style};
 use crate::output::progress::Progress;
 use crate::output::{self, json_number, pvd, vti};
-use crate::run::{RunContext, RunReport};
 use crate::theory;
 
 /// An exact solution the run is compared with.
@@ -562,7 +562,7 @@ fn results<const D: usize>(
     solver: &Solver<D>,
     profile: &Profile,
     reference: Option<&Reference>,
-    initial: &super::solver::Totals<D>,
+    initial: &crate::gas::solver::Totals<D>,
     loop_seconds: f64,
 ) -> Map<String, Value> {
     let grid = solver.grid();

@@ -7,17 +7,17 @@ use serde_json::{Map, Value};
 
 use crate::case::InfiltrationCase;
 use crate::case::infiltration::Scheme;
+use crate::drivers::{RunContext, RunReport};
 use crate::error::Result;
 use crate::output::csv::CsvWriter;
 use crate::output::plot::{self, Chart, Series, Style};
 use crate::output::progress::Progress;
 use crate::output::{self, json_number};
-use crate::run::{RunContext, RunReport};
 use crate::theory;
 
-use super::diagnostics::{self, gas_velocity};
-use super::similarity::Similarity;
-use super::{Problem, Simulation};
+use crate::infiltration::diagnostics::{self, gas_velocity};
+use crate::infiltration::similarity::Similarity;
+use crate::infiltration::{Problem, Simulation};
 
 /// One recorded profile, kept for the figures.
 struct Snapshot {

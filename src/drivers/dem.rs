@@ -9,21 +9,21 @@ use serde_json::{Map, Value};
 use crate::case::CaseError;
 use crate::case::Invalid;
 use crate::case::dem::{DemCase, MassModel as CaseMassModel, Setup, XBoundary};
+use crate::drivers::{RunContext, RunReport};
 use crate::error::{Error, Result};
 use crate::output::csv::CsvWriter;
 use crate::output::plot::{self, Chart, DiscPicture, Series, Style};
 use crate::output::progress::Progress;
 use crate::output::{self, json_number, pvd, vtu};
-use crate::run::{RunContext, RunReport};
 
-use super::boundary::Domain;
-use super::contact::ContactLaw;
-use super::packing::{PackingError, PackingSpec, pack};
-use super::profile::Profile;
-use super::random::{Random, STREAM_VELOCITY};
-use super::store::{MassModel, Parcels};
-use super::verlet::{Instability, NoExternal, Simulation, smallest_contact_time};
-use super::voronoi;
+use crate::parcels::boundary::Domain;
+use crate::parcels::contact::ContactLaw;
+use crate::parcels::packing::{PackingError, PackingSpec, pack};
+use crate::parcels::profile::Profile;
+use crate::parcels::random::{Random, STREAM_VELOCITY};
+use crate::parcels::store::{MassModel, Parcels};
+use crate::parcels::verlet::{Instability, NoExternal, Simulation, smallest_contact_time};
+use crate::parcels::voronoi;
 
 /// Steps between progress updates (and the longest uninterrupted `advance`).
 const BLOCK: u64 = 1000;

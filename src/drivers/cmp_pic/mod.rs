@@ -8,18 +8,22 @@ use std::time::Instant;
 use serde_json::{Map, Value};
 
 use crate::case::cmp_pic::{CmpPicCase, GasStart};
+use crate::drivers::{RunContext, RunReport};
 use crate::error::{Error, Result};
 use crate::output::csv::{CsvWriter, format_number};
 use crate::output::progress::Progress;
 use crate::output::{self, json_number, pvd};
 use crate::parcels::store::contact_measure;
-use crate::run::{RunContext, RunReport};
 use crate::theory;
 
-use super::checkpoint::{self, Bed, DriverState};
-use super::diagnostics::{Front, FrontSettings, Profile, Record, Steady};
-use super::setup;
-use super::stepper::CoupledSimulation;
+use crate::coupling::CoupledSimulation;
+use crate::coupling::diagnostics::{Front, FrontSettings, Profile, Record, Steady};
+
+use checkpoint::{Bed, DriverState};
+
+pub mod checkpoint;
+pub mod plots;
+pub mod setup;
 
 /// Steady-window averages use the records whose front head is within this fraction of
 /// the column from its initial face.
@@ -158,7 +162,7 @@ impl Context<'_> {
         let index = out.snapshot_offset + out.snapshots.len() as u64;
         let vtk = self.case.output.vtk;
         let parcels_file = format!("parcels_{index:04}.vtu");
-        crate::parcels::run::write_parcels(
+        crate::drivers::dem::write_parcels(
             &sim.dem,
             t,
             self.case.grid.dx,
@@ -168,7 +172,7 @@ impl Context<'_> {
         )?;
         if vtk {
             let fields_file = format!("fields_{index:04}.vti");
-            crate::gas::run::write_vti(&self.dir.join("vtk").join(&fields_file), &sim.gas)?;
+            crate::drivers::gas::write_vti(&self.dir.join("vtk").join(&fields_file), &sim.gas)?;
             out.vtk.push((t, vec![parcels_file, fields_file]));
         }
         out.snapshots.push((t, profile, front));
@@ -283,7 +287,7 @@ fn run_in<const D: usize>(
         parcels: if case.output.parcels {
             Some(CsvWriter::create(
                 &dir.join("parcels.csv"),
-                &crate::parcels::run::PARCELS_HEADER,
+                &crate::drivers::dem::PARCELS_HEADER,
             )?)
         } else {
             None
@@ -387,7 +391,7 @@ fn run_in<const D: usize>(
             Some(_) => sim.gas.steps(),
             None => (t * scale).round() as u64,
         });
-        if crate::interrupt::requested() {
+        if crate::drivers::interrupt::requested() {
             interrupted = true;
             break;
         }
@@ -440,8 +444,8 @@ fn run_in<const D: usize>(
         });
     }
     if case.output.plots {
-        super::plots::write_all(case, &snapshots, &records, &probe_pressures, dir)?;
-        super::plots::write_parcels_picture(case, &sim.dem.parcels, &final_front, sim.time(), dir)?;
+        plots::write_all(case, &snapshots, &records, &probe_pressures, dir)?;
+        plots::write_parcels_picture(case, &sim.dem.parcels, &final_front, sim.time(), dir)?;
     }
 
     let mut r = Map::new();

@@ -25,9 +25,9 @@ use crate::gas::{Fields, Outflow};
 use crate::parcels::verlet::smallest_contact_time;
 use crate::parcels::{ContactLaw, Domain, NeighbourList, Parcels, SavedDem, Simulation, Wall};
 
-use super::diagnostics::{Front, Record};
 use super::setup;
-use super::stepper::{CoupledSimulation, CouplingState, EnergyTransfers, Timing};
+use crate::coupling::diagnostics::{Front, Record};
+use crate::coupling::stepper::{CoupledSimulation, CouplingState, EnergyTransfers, Timing};
 
 /// File name of the checkpoint inside a run's output folder.
 pub const FILE: &str = "checkpoint.bin";

@@ -12,8 +12,8 @@ use crate::parcels::store::MassModel;
 use crate::parcels::verlet::smallest_contact_time;
 use crate::parcels::{ContactLaw, Domain, NoExternal, Parcels, Simulation};
 
-use super::drag::DragKind;
-use super::stepper::{CoupledSimulation, CouplingOptions, PorosityMap, StepError};
+use crate::coupling::drag::DragKind;
+use crate::coupling::stepper::{CoupledSimulation, CouplingOptions, PorosityMap, StepError};
 
 /// The ideal gas of a case.
 pub fn ideal_gas(case: &CmpPicCase) -> IdealGas {
@@ -80,7 +80,7 @@ pub fn parcels<const D: usize>(case: &CmpPicCase) -> Result<(Parcels<D>, Domain<
     let x0 = case.column_start();
     match case.initial.parcels {
         Arrangement::Packing => {
-            let (mut parcels, _) = crate::parcels::run::initial_state::<D>(&case.dem_case())?;
+            let (mut parcels, _) = crate::drivers::dem::initial_state::<D>(&case.dem_case())?;
             for x in parcels.position.iter_mut() {
                 x[0] += x0;
             }
@@ -164,7 +164,7 @@ pub fn gas_solver<const D: usize>(case: &CmpPicCase) -> Result<Solver<D>> {
         velocity: gas.sound_speed(reference.rho, reference.p),
         p: reference.p,
     };
-    let numerics = crate::gas::run::numerics(
+    let numerics = crate::drivers::gas::numerics(
         case.numerics.reconstruction,
         case.numerics.riemann,
         case.numerics.cfl,
@@ -197,7 +197,7 @@ pub fn gas_solver<const D: usize>(case: &CmpPicCase) -> Result<Solver<D>> {
             .primitive()
         }
     })
-    .map_err(|e| crate::gas::run::unstable(&e))
+    .map_err(|e| crate::drivers::gas::unstable(&e))
 }
 
 /// The coupling options of a case.
@@ -284,7 +284,7 @@ pub fn simulation<const D: usize>(case: &CmpPicCase) -> Result<(CoupledSimulatio
 /// The run error of a failed coupled step: where and when.
 pub fn unstable(e: &StepError) -> Error {
     match e {
-        StepError::Gas(g) => crate::gas::run::unstable(g),
-        StepError::Parcels(p) => crate::parcels::run::unstable(p.clone()),
+        StepError::Gas(g) => crate::drivers::gas::unstable(g),
+        StepError::Parcels(p) => crate::drivers::dem::unstable(p.clone()),
     }
 }

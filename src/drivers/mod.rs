@@ -1,5 +1,14 @@
-//! Runs a case: prepares the output folder, dispatches to the model's driver in a thread pool
-//! of the requested size, and writes `case.toml` and `summary.json`.
+//! Drivers: each model's case → solver adapter and its observers (the files it writes),
+//! and the one time loop they all run under. Runs a case: prepares the output folder,
+//! dispatches to the model's driver in a thread pool of the requested size, and writes
+//! `case.toml` and `summary.json`.
+
+pub mod cmp_pic;
+pub mod dem;
+pub mod gas;
+pub mod infiltration;
+pub mod interrupt;
+pub mod sweep;
 
 use std::path::{Path, PathBuf};
 
@@ -71,12 +80,12 @@ fn run_or_restart(case: &Case, ctx: &RunContext, from: Option<&Path>) -> Result<
         .build()
         .map_err(|e| Error::Output(format!("cannot start the thread pool: {e}")))?;
     let report = pool.install(|| match case {
-        Case::Infiltration(c) => crate::infiltration::run::run(c, ctx),
-        Case::Gas(c) => crate::gas::run::run(c, ctx),
-        Case::Dem(c) => crate::parcels::run::run(c, ctx),
+        Case::Infiltration(c) => infiltration::run(c, ctx),
+        Case::Gas(c) => gas::run(c, ctx),
+        Case::Dem(c) => dem::run(c, ctx),
         Case::CmpPic(c) => match from {
-            Some(from) => crate::coupling::run::restart(c, ctx, from),
-            None => crate::coupling::run::run(c, ctx),
+            Some(from) => cmp_pic::restart(c, ctx, from),
+            None => cmp_pic::run(c, ctx),
         },
     })?;
     output::write_json(

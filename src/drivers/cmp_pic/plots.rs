@@ -13,7 +13,7 @@ use crate::output::plot::{self, Chart, DiscPicture, Legend, Series, Style};
 use crate::parcels::Parcels;
 use crate::theory;
 
-use super::diagnostics::{Front, Profile, Record};
+use crate::coupling::diagnostics::{Front, Profile, Record};
 
 /// Half-width of the window of the parcel picture around the CF centre (m).
 const PICTURE_HALF_WIDTH: f64 = 15e-3;
