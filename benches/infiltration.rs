@@ -4,7 +4,7 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use shockbed::case::{self, Case, InfiltrationCase, builtin};
-use shockbed::infiltration::{Problem, Simulation};
+use shockbed::infiltration::Simulation;
 
 fn case(overrides: &[&str]) -> InfiltrationCase {
     let source = builtin::find("infiltration/C-1.56-0.5").unwrap().source();
@@ -17,7 +17,7 @@ fn case(overrides: &[&str]) -> InfiltrationCase {
 
 /// The solve alone: initial state to t_end, no output.
 fn solve(case: &InfiltrationCase) -> f64 {
-    let problem = Problem::from_case(case);
+    let problem = shockbed::drivers::infiltration::problem(case);
     let mut sim = Simulation::new(&problem, &case.numerics);
     sim.run_until(case.time.t_end).unwrap();
     sim.pressure[problem.intervals / 2]

@@ -2,7 +2,11 @@
 
 use std::path::PathBuf;
 
-use crate::case::CaseError;
+use crate::case::{CaseError, Invalid};
+use crate::coupling::StepError;
+use crate::gas::NonPhysical;
+use crate::infiltration;
+use crate::parcels::Instability;
 
 /// Everything that can stop a run or a command.
 #[derive(Debug, thiserror::Error)]
@@ -30,18 +34,112 @@ pub enum Error {
     /// version (exit code 1).
     #[error("{}: not a usable checkpoint: {message}", path.display())]
     Checkpoint { path: PathBuf, message: String },
-    /// The run was stopped by Ctrl-C after writing a checkpoint (exit code 130).
-    #[error(
-        "interrupted at t = {t:.6e} s; checkpoint written to {}; continue with \
-         `shockbed run --restart {} --out NEW_DIR`",
-        checkpoint.display(),
-        dir.display()
-    )]
+    /// The run was stopped by Ctrl-C after writing its outputs, and a checkpoint where
+    /// the model keeps one (exit code 130).
+    #[error("interrupted at t = {t:.6e} s; outputs written to {}{}", dir.display(), resume(checkpoint, dir))]
     Interrupted {
         t: f64,
-        checkpoint: PathBuf,
+        checkpoint: Option<PathBuf>,
         dir: PathBuf,
     },
+}
+
+fn resume(checkpoint: &Option<PathBuf>, dir: &std::path::Path) -> String {
+    checkpoint.as_ref().map_or(String::new(), |c| {
+        format!(
+            "; checkpoint written to {}; continue with `shockbed run --restart {} --out NEW_DIR`",
+            c.display(),
+            dir.display()
+        )
+    })
+}
+
+/// A non-physical gas state: where and when.
+impl From<NonPhysical> for Error {
+    fn from(e: NonPhysical) -> Self {
+        Error::Unstable {
+            t: e.t,
+            location: format!("cell {:?} (x = {:?} m)", e.cell, e.position),
+            detail: format!(
+                "rho = {:e} kg/m3, u = {:?} m/s, p = {:e} Pa",
+                e.rho, e.u, e.p
+            ),
+        }
+    }
+}
+
+/// An unstable DEM step: where and when.
+impl From<Instability> for Error {
+    fn from(instability: Instability) -> Self {
+        let location = instability
+            .location
+            .iter()
+            .map(|x| format!("{x:.6e}"))
+            .collect::<Vec<_>>()
+            .join(", ");
+        Error::Unstable {
+            t: instability.time,
+            location: format!("near x = ({location}) m"),
+            detail: instability.detail,
+        }
+    }
+}
+
+/// A failed coupled step: the gas's or the parcels' error.
+impl From<StepError> for Error {
+    fn from(e: StepError) -> Self {
+        match e {
+            StepError::Gas(g) => g.into(),
+            StepError::Parcels(p) => p.into(),
+        }
+    }
+}
+
+/// A failed infiltration step. A fixed explicit Δt above the stability limit is bad
+/// input (it names `numerics.dt` and what to do); the rest are unstable runs.
+impl From<infiltration::Failure> for Error {
+    fn from(f: infiltration::Failure) -> Self {
+        match f {
+            infiltration::Failure::StabilityLimit {
+                t,
+                x,
+                number,
+                dt,
+                dt_limit,
+            } => Error::Case(CaseError::Limit {
+                invalid: Invalid::new(
+                    "numerics.dt",
+                    crate::case::num(dt),
+                    format!(
+                        "the explicit scheme is unstable here (stability number r = {number:.3} > 1 at t = {t:.4e} s, x = {x:.4} m); \
+                         the limit is numerics.dt <= {dt_limit:.3e} s. Use a smaller numerics.dt, numerics.adaptive = true, \
+                         or numerics.scheme = \"implicit\""
+                    ),
+                ),
+            }),
+            infiltration::Failure::Newton {
+                t,
+                iterations,
+                update,
+            } => Error::Unstable {
+                t,
+                location: "implicit solve".into(),
+                detail: format!(
+                    "Newton did not converge in {iterations} iterations (last update {update:.3e} of P_r); reduce numerics.dt"
+                ),
+            },
+            infiltration::Failure::NonPhysical {
+                t,
+                node,
+                x,
+                pressure,
+            } => Error::Unstable {
+                t,
+                location: format!("node {node} (x = {x:.4} m)"),
+                detail: format!("pressure P = {pressure}"),
+            },
+        }
+    }
 }
 
 /// `Result` with the library's [`Error`].

@@ -85,6 +85,16 @@ fn default_run_writes_every_output() {
     ] {
         assert!(summary[key].as_f64().is_some(), "{key} = {}", summary[key]);
     }
+    // the default run gives what it gave before the drivers were split from the solvers
+    let golden = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/golden/cmp-pic-C-1.56-0.5-quick");
+    for f in ["profiles.csv", "history.csv"] {
+        let expected = std::fs::read_to_string(golden.join(f)).unwrap();
+        assert!(
+            std::fs::read_to_string(out.join(f)).unwrap() == expected,
+            "{f} differs from tests/golden/cmp-pic-C-1.56-0.5-quick/{f}"
+        );
+    }
 }
 
 #[test]

@@ -8,9 +8,9 @@ use shockbed::Error;
 use shockbed::case::{Case, CaseError};
 use shockbed::drivers::sweep;
 use shockbed::drivers::{RunContext, RunReport, run_case};
+use shockbed::infiltration::Simulation;
 use shockbed::infiltration::diagnostics::gas_velocity;
 use shockbed::infiltration::similarity::Similarity;
-use shockbed::infiltration::{Problem, Simulation};
 
 fn run(name: &str, overrides: &[&str]) -> shockbed::Result<RunReport> {
     let case = builtin_case(name, overrides);
@@ -150,7 +150,7 @@ fn loose_column_plateau_converges_to_eq24_on_a_long_column() {
 fn rigid_column_follows_the_similarity_solution() {
     let case = builtin_case("infiltration/C-1.56-0.5", &["column.rigid=true"]);
     let case = infiltration(&case);
-    let problem = Problem::from_case(case);
+    let problem = shockbed::drivers::infiltration::problem(case);
     let mut sim = Simulation::new(&problem, &case.numerics);
     let eps = 1.0 - case.column.phi0;
     let diffusivity = problem.permeability(eps) * problem.p_r / (eps * problem.mu);
@@ -181,7 +181,7 @@ fn explicit_and_implicit_schemes_agree() {
         &["numerics.scheme=implicit", "numerics.dt=1e-6"],
     );
     let (explicit, implicit) = (infiltration(&explicit), infiltration(&implicit));
-    let problem = Problem::from_case(explicit);
+    let problem = shockbed::drivers::infiltration::problem(explicit);
     let mut a = Simulation::new(&problem, &explicit.numerics);
     let mut b = Simulation::new(&problem, &implicit.numerics);
     for t in [1e-3, 4e-3] {
@@ -259,7 +259,7 @@ fn gas_mass_is_conserved_by_the_discrete_scheme() {
     // with the boundary fluxes computed from the same face formula, over 2000 explicit steps.
     let case = builtin_case("infiltration/C-1.56-0.5", &[]);
     let case = infiltration(&case);
-    let problem = Problem::from_case(case);
+    let problem = shockbed::drivers::infiltration::problem(case);
     let mut sim = Simulation::new(&problem, &case.numerics);
     let dt = case.numerics.dt;
     let n = problem.intervals;

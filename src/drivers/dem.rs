@@ -10,6 +10,8 @@ use crate::case::CaseError;
 use crate::case::Invalid;
 use crate::case::dem::{DemCase, MassModel as CaseMassModel, Setup, XBoundary};
 use crate::drivers::{RunContext, RunReport};
+
+use super::run_loop::{self, Cursor, End, Ending, Finish, Model, Schedule, Targets};
 use crate::error::{Error, Result};
 use crate::output::csv::CsvWriter;
 use crate::output::plot::{self, Chart, DiscPicture, Series, Style};
@@ -251,6 +253,57 @@ fn snapshot<const D: usize>(
     Ok(phi_local)
 }
 
+/// The DEM steps with a fixed Δt: it reaches a time at the step nearest to it.
+impl<const D: usize> Model for Simulation<D> {
+    fn time(&self) -> f64 {
+        self.time
+    }
+
+    fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    fn reached(&self, t: f64) -> bool {
+        self.steps >= (t / self.dt).round() as u64
+    }
+
+    fn advance(&mut self, targets: Targets) -> Result<()> {
+        let goal = (targets.event / self.dt).round() as u64;
+        let block = goal.saturating_sub(self.steps).clamp(1, BLOCK);
+        Ok(Simulation::advance(self, block, &mut NoExternal)?)
+    }
+}
+
+/// What a DEM run writes: a snapshot (parcels, profiles, VTK) at every output time and
+/// at the end.
+struct Observer<'a, const D: usize> {
+    case: &'a DemCase,
+    writers: Writers,
+    dir: &'a Path,
+}
+
+impl<const D: usize> run_loop::Observer<Simulation<D>> for Observer<'_, D> {
+    fn snapshot(&mut self, sim: &Simulation<D>) -> Result<()> {
+        snapshot(self.case, sim, &mut self.writers, self.dir).map(|_| ())
+    }
+
+    fn finish(&mut self, sim: &Simulation<D>, finish: Finish, _: Cursor) -> Result<()> {
+        // the last state is written however the run ended, but after a failed step (and
+        // not again when no step was taken: a packing alone)
+        if finish.ending != Ending::Failed && finish.steps > 0 {
+            self.snapshot(sim)?;
+        }
+        if let Some(out) = self.writers.parcels.as_mut() {
+            out.flush()?;
+        }
+        self.writers.profiles.flush()?;
+        if self.case.output.vtk {
+            pvd::write_series(&self.dir.join("vtk").join("series.pvd"), &self.writers.vtk)?;
+        }
+        Ok(())
+    }
+}
+
 /// Header of `parcels.csv`.
 pub const PARCELS_HEADER: [&str; 10] =
     ["t", "id", "x", "y", "z", "vx", "vy", "vz", "d", "phi_local"];
@@ -395,51 +448,15 @@ fn run_in<const D: usize>(case: &DemCase, ctx: &RunContext) -> Result<RunReport>
         write_packing_picture(case, &sim, &phi_local_initial, dir)?;
     }
 
-    let total_steps = (case.time.t_end / dt).round() as u64;
-    let mut events: Vec<u64> = case
-        .output
-        .times
-        .iter()
-        .map(|t| (t / dt).round() as u64)
-        .collect();
-    events.push(total_steps);
-    events.sort_unstable();
-    events.dedup();
-    let mut progress = Progress::new(total_steps, &case.name, ctx.quiet);
-    let mut solve_seconds = 0.0;
-    let mut failure = None;
-    'events: for &event in events.iter().filter(|&&e| e > 0) {
-        while sim.steps < event {
-            let block = (event - sim.steps).min(BLOCK);
-            let start = Instant::now();
-            let advanced = sim.advance(block, &mut NoExternal);
-            solve_seconds += start.elapsed().as_secs_f64();
-            if let Err(instability) = advanced {
-                failure = Some(instability);
-                break 'events;
-            }
-            progress.set(sim.steps);
-        }
-        snapshot(case, &sim, &mut writers, dir)?;
-    }
-    progress.finish();
-    // Keep the last good output whether or not the run finished.
-    if let Some(out) = writers.parcels.take() {
-        out.finish()?;
-    }
+    let schedule = Schedule::new(End::Time(case.time.t_end), case.output.times.clone());
+    let mut progress = Progress::new(1000, &case.name, ctx.quiet);
+    let mut observer = Observer { case, writers, dir };
+    let report = run_loop::run(&mut sim, &schedule, &mut observer, &mut progress)?;
+    report.check_interrupted(dir, None)?;
+    let solve_seconds = report.step_seconds;
     let Writers {
-        profiles,
-        vtk,
-        profile_history,
-        ..
-    } = writers;
-    profiles.finish()?;
-    if case.output.vtk {
-        pvd::write_series(&dir.join("vtk").join("series.pvd"), &vtk)?;
-    }
-    if let Some(instability) = failure {
-        return Err(unstable(instability));
-    }
+        profile_history, ..
+    } = observer.writers;
     if case.output.plots {
         write_profile_plot::<D>(case, &profile_history, dir)?;
     }

@@ -2,7 +2,6 @@
 //! writes `profiles.csv`, `history.csv`, VTK image data (2D/3D), plots and the summary results.
 
 use std::path::Path;
-use std::time::Instant;
 
 use serde_json::{Map, Value};
 
@@ -11,6 +10,10 @@ use crate::case::gas::{
     BoundaryKind, InitialKind, PorosityProfile, ReconstructionName, RiemannName, StateSpec,
 };
 use crate::drivers::{RunContext, RunReport};
+
+use super::run_loop::{
+    self, Control, Cursor, End, Finish, History, LANDING, Model, Schedule, Targets,
+};
 use crate::error::{Error, Result};
 use crate::gas::boundary::{Boundaries, Boundary, InflowState};
 use crate::gas::eos::IdealGas;
@@ -366,12 +369,80 @@ impl Recorder<'_> {
         Ok(profile)
     }
 
-    fn finish(self) -> Result<()> {
-        self.profiles.finish()?;
+    fn finish(&mut self) -> Result<()> {
+        self.profiles.flush()?;
         if let Some(series) = &self.vtk {
             pvd::write_series(&self.dir.join("vtk").join("series.pvd"), series)?;
         }
         Ok(())
+    }
+}
+
+/// The gas solver takes CFL steps, shortened to land on the output times and the end.
+impl<const D: usize> Model for Solver<D> {
+    fn time(&self) -> f64 {
+        Solver::time(self)
+    }
+
+    fn steps(&self) -> u64 {
+        Solver::steps(self)
+    }
+
+    fn advance(&mut self, targets: Targets) -> Result<()> {
+        let t = Solver::time(self);
+        let mut dt = self.stable_dt();
+        if t + dt >= targets.landing * (1.0 - LANDING) {
+            dt = targets.landing - t;
+        }
+        Ok(self.step(dt)?)
+    }
+}
+
+/// What a gas run writes: profiles (and VTK) at the output times and the end, the
+/// conserved totals in `history.csv`.
+struct Observer<'a> {
+    recorder: Recorder<'a>,
+    history: CsvWriter,
+    /// Time of the last `history.csv` row.
+    last_history: Option<f64>,
+    /// The span-averaged profile of the last state written.
+    profile: Option<Profile>,
+}
+
+impl Observer<'_> {
+    /// A `history.csv` row: the totals and what left through the boundaries.
+    fn history<const D: usize>(&mut self, solver: &Solver<D>) -> Result<()> {
+        let totals = solver.totals();
+        let out = solver.boundary_outflow();
+        let mut row = vec![solver.time(), totals.mass];
+        row.extend(totals.momentum);
+        row.extend([totals.energy, out.mass, out.energy]);
+        self.last_history = Some(solver.time());
+        self.history.row(&row)
+    }
+}
+
+impl<const D: usize> run_loop::Observer<Solver<D>> for Observer<'_> {
+    fn snapshot(&mut self, solver: &Solver<D>) -> Result<()> {
+        self.recorder.record(solver).map(|_| ())
+    }
+
+    fn record(&mut self, solver: &Solver<D>) -> Result<Control> {
+        self.history(solver)?;
+        Ok(Control::Continue)
+    }
+
+    /// The last good state, however the run ended (a failed step leaves the solver at the
+    /// start of that step), once.
+    fn finish(&mut self, solver: &Solver<D>, finish: Finish, _: Cursor) -> Result<()> {
+        if finish.steps > 0 {
+            self.profile = Some(self.recorder.record(solver)?);
+            if self.last_history != Some(solver.time()) {
+                self.history(solver)?;
+            }
+        }
+        self.recorder.finish()?;
+        self.history.flush()
     }
 }
 
@@ -421,7 +492,7 @@ fn run_in<const D: usize>(case: &GasCase, ctx: &RunContext) -> Result<RunReport>
     if vtk.is_some() {
         output::create_dir(&dir.join("vtk"))?;
     }
-    let mut recorder = Recorder {
+    let recorder = Recorder {
         dir,
         profiles: CsvWriter::create(
             &dir.join("profiles.csv"),
@@ -434,93 +505,27 @@ fn run_in<const D: usize>(case: &GasCase, ctx: &RunContext) -> Result<RunReport>
     header.extend((0..D).map(|k| format!("momentum_{}", axes[k])));
     header.extend(["energy", "mass_outflow", "energy_outflow"].map(String::from));
     let header: Vec<&str> = header.iter().map(String::as_str).collect();
-    let mut history = CsvWriter::create(&dir.join("history.csv"), &header)?;
-    let write_history = |history: &mut CsvWriter, solver: &Solver<D>| {
-        let totals = solver.totals();
-        let out = solver.boundary_outflow();
-        let mut row = vec![solver.time(), totals.mass];
-        row.extend(totals.momentum);
-        row.extend([totals.energy, out.mass, out.energy]);
-        history.row(&row)
-    };
+    let history = CsvWriter::create(&dir.join("history.csv"), &header)?;
     let initial_totals = solver.totals();
-    recorder.record(&solver)?;
-    write_history(&mut history, &solver)?;
-
-    let t_end = case.time.t_end;
-    let fixed = case.time.steps;
-    let mut outputs: Vec<f64> = case.output.times.clone();
-    outputs.sort_by(f64::total_cmp);
-    outputs.dedup();
-    let rows = case.output.history_rows.max(1);
-    let mut progress = Progress::new(1000, &case.name, ctx.quiet);
-    let mut loop_seconds = 0.0;
-    let mut next_output = 0;
-    let mut next_history = 1u64;
-    let mut stepped_any = false;
-    loop {
-        let t = solver.time();
-        let steps = solver.steps();
-        let done = match fixed {
-            Some(n) => steps >= n,
-            None => t >= t_end * (1.0 - 1e-12),
-        };
-        if done {
-            break;
-        }
-        let mut dt = solver.stable_dt();
-        if fixed.is_none() {
-            let target = outputs
-                .get(next_output)
-                .copied()
-                .unwrap_or(t_end)
-                .min(t_end);
-            if t + dt >= target * (1.0 - 1e-12) {
-                dt = target - t;
-            }
-        }
-        let start = Instant::now();
-        let stepped = solver.step(dt);
-        loop_seconds += start.elapsed().as_secs_f64();
-        if let Err(e) = stepped {
-            // keep the last good state (the solver is back at the start of the failed step)
-            recorder.record(&solver)?;
-            recorder.finish()?;
-            history.finish()?;
-            return Err(unstable(&e));
-        }
-        let t = solver.time();
-        let fraction = match fixed {
-            Some(n) => solver.steps() as f64 / n as f64,
-            None => t / t_end,
-        };
-        if fraction >= next_history as f64 / rows as f64 {
-            write_history(&mut history, &solver)?;
-            next_history = (fraction * rows as f64).floor() as u64 + 1;
-        }
-        if fixed.is_none()
-            && next_output < outputs.len()
-            && t >= outputs[next_output] * (1.0 - 1e-12)
-        {
-            if outputs[next_output] < t_end * (1.0 - 1e-12) {
-                recorder.record(&solver)?;
-            }
-            next_output += 1;
-        }
-        progress.set((1000.0 * fraction) as u64);
-        stepped_any = true;
-    }
-    progress.finish();
-    let profile = if stepped_any {
-        let p = recorder.record(&solver)?;
-        write_history(&mut history, &solver)?;
-        p
-    } else {
-        Profile::of(&solver)
+    let mut observer = Observer {
+        recorder,
+        history,
+        last_history: None,
+        profile: None,
     };
-    recorder.finish()?;
-    history.finish()?;
-
+    observer.recorder.record(&solver)?;
+    observer.history(&solver)?;
+    let end = match case.time.steps {
+        Some(n) => End::Steps(n),
+        None => End::Time(case.time.t_end),
+    };
+    let schedule = Schedule::new(end, case.output.times.clone())
+        .with_history(History::Rows(case.output.history_rows.max(1)));
+    let mut progress = Progress::new(1000, &case.name, ctx.quiet);
+    let report = run_loop::run(&mut solver, &schedule, &mut observer, &mut progress)?;
+    report.check_interrupted(dir, None)?;
+    let loop_seconds = report.step_seconds;
+    let profile = observer.profile.unwrap_or_else(|| Profile::of(&solver));
     let results = results(
         case,
         &solver,

@@ -1,8 +1,6 @@
 //! The `model = "infiltration"` driver: runs the time loop and writes profiles, history,
 //! summary results and the figures (Figs. 6c/d, 8c/d and θ_plateau(t)).
 
-use std::time::Instant;
-
 use serde_json::{Map, Value};
 
 use crate::case::InfiltrationCase;
@@ -15,9 +13,16 @@ use crate::output::progress::Progress;
 use crate::output::{self, json_number};
 use crate::theory;
 
+use crate::case::infiltration::Advection;
 use crate::infiltration::diagnostics::{self, gas_velocity};
+use crate::infiltration::front::Front;
+use crate::infiltration::front::WIDTH_5_95_PER_ERF_PARAMETER;
 use crate::infiltration::similarity::Similarity;
 use crate::infiltration::{Problem, Simulation};
+
+use super::run_loop::{
+    self, Control, Cursor, End, Ending, Finish, History, Model, Observer, Schedule, Targets,
+};
 
 /// One recorded profile, kept for the figures.
 struct Snapshot {
@@ -26,61 +31,146 @@ struct Snapshot {
     gas_velocity: Vec<f64>,
 }
 
-/// The times at which the loop pauses: history records, profile outputs and the end.
-fn event_times(case: &InfiltrationCase) -> Vec<f64> {
-    let t_end = case.time.t_end;
-    let interval = case.output.history_interval;
-    let count = (t_end / interval).floor() as usize;
-    let mut times: Vec<f64> = (1..=count).map(|k| k as f64 * interval).collect();
-    times.extend(&case.output.times);
-    times.push(t_end);
-    times.sort_by(f64::total_cmp);
-    times.dedup_by(|a, b| (*a - *b).abs() < 1e-12 * t_end);
-    times
+/// The problem of a validated case in solver units: Eqs 14-15 give the front's speeds.
+pub fn problem(case: &InfiltrationCase) -> Problem {
+    let c = &case.column;
+    let p_r = case.face_pressure();
+    let erf_width = case.front.width / WIDTH_5_95_PER_ERF_PARAMETER;
+    let front = if c.rigid {
+        Front::rigid(1.0 - c.phi0, erf_width)
+    } else {
+        let u = theory::compacted_velocity(p_r, case.gas.p0, c.rho_p, c.phi0, c.phi_comp);
+        let v = theory::compaction_front_speed(p_r, case.gas.p0, c.rho_p, c.phi0, c.phi_comp);
+        Front {
+            porosity_compacted: 1.0 - c.phi_comp,
+            porosity_initial: 1.0 - c.phi0,
+            compacted_velocity: u,
+            relative_speed: v - u,
+            erf_width,
+        }
+    };
+    Problem {
+        length: c.length,
+        intervals: case.intervals(),
+        dx: c.length / case.intervals() as f64,
+        p0: case.gas.p0,
+        p_r,
+        mu: case.gas.mu,
+        d_p: c.d_p,
+        front,
+        advection_sign: match case.numerics.advection {
+            Advection::Corrected => 1.0,
+            Advection::AsPrinted => -1.0,
+        },
+    }
+}
+
+/// The infiltration solver steps with a fixed Δt (halved when adaptive): it reaches a time
+/// at the step nearest to it.
+impl Model for Simulation {
+    fn time(&self) -> f64 {
+        Simulation::time(self)
+    }
+
+    fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    fn reached(&self, t: f64) -> bool {
+        Simulation::time(self) >= t - 0.5 * self.dt
+    }
+
+    fn advance(&mut self, targets: Targets) -> Result<()> {
+        self.run_until(targets.event)?;
+        Ok(self.check_physical()?)
+    }
+}
+
+/// What an infiltration run writes as it goes: profiles at the output times, the
+/// plateau's history at every record and output time.
+struct Outputs<'a> {
+    problem: &'a Problem,
+    profiles: CsvWriter,
+    history: CsvWriter,
+    plateau_history: Vec<(f64, f64)>,
+    snapshots: Vec<Snapshot>,
+}
+
+impl Outputs<'_> {
+    /// A `history.csv` row, once per time, where the front tail has a plateau.
+    fn plateau(&mut self, sim: &Simulation) -> Result<()> {
+        let t = sim.time();
+        if let Some(theta) = diagnostics::plateau(self.problem, &sim.pressure, t) {
+            if self
+                .plateau_history
+                .last()
+                .is_none_or(|&(last, _)| t > last)
+            {
+                self.history
+                    .row(&[t, self.problem.front.position(t), theta])?;
+                self.plateau_history.push((t, theta));
+            }
+        }
+        Ok(())
+    }
+
+    fn profile(&mut self, sim: &Simulation) -> Result<()> {
+        let snapshot = write_profile(&mut self.profiles, self.problem, sim)?;
+        self.snapshots.push(snapshot);
+        Ok(())
+    }
+}
+
+impl Observer<Simulation> for Outputs<'_> {
+    fn snapshot(&mut self, sim: &Simulation) -> Result<()> {
+        self.plateau(sim)?;
+        self.profile(sim)
+    }
+
+    fn record(&mut self, sim: &Simulation) -> Result<Control> {
+        self.plateau(sim)?;
+        Ok(Control::Continue)
+    }
+
+    fn finish(&mut self, sim: &Simulation, finish: Finish, _: Cursor) -> Result<()> {
+        if finish.ending != Ending::Failed {
+            self.plateau(sim)?;
+        }
+        if finish.output_due {
+            self.profile(sim)?;
+        }
+        self.profiles.flush()?;
+        self.history.flush()
+    }
 }
 
 /// Runs the case and writes its outputs into `ctx.out_dir`.
 pub fn run(case: &InfiltrationCase, ctx: &RunContext) -> Result<RunReport> {
-    let problem = Problem::from_case(case);
+    let problem = problem(case);
     let mut sim = Simulation::new(&problem, &case.numerics);
     let dir = &ctx.out_dir;
-    let mut profiles = CsvWriter::create(
-        &dir.join("profiles.csv"),
-        &["t", "x", "chi", "theta", "p", "eps", "u_p", "u_f"],
-    )?;
-    let mut history = CsvWriter::create(&dir.join("history.csv"), &["t", "x_cf", "theta_plateau"])?;
-    let mut output_times = case.output.times.clone();
-    output_times.sort_by(f64::total_cmp);
-    let t_end = case.time.t_end;
-    let tolerance = 1e-9 * t_end;
-    let mut plateau_history: Vec<(f64, f64)> = Vec::new();
-    let mut snapshots: Vec<Snapshot> = Vec::new();
+    let mut outputs = Outputs {
+        problem: &problem,
+        profiles: CsvWriter::create(
+            &dir.join("profiles.csv"),
+            &["t", "x", "chi", "theta", "p", "eps", "u_p", "u_f"],
+        )?,
+        history: CsvWriter::create(&dir.join("history.csv"), &["t", "x_cf", "theta_plateau"])?,
+        plateau_history: Vec::new(),
+        snapshots: Vec::new(),
+    };
+    let schedule = Schedule::new(End::Time(case.time.t_end), case.output.times.clone())
+        .with_history(History::every(case.output.history_interval));
     let mut progress = Progress::new(1000, &case.name, ctx.quiet);
-    let mut solve_seconds = 0.0;
-    let mut next_output = 0;
-    for t_event in event_times(case) {
-        let start = Instant::now();
-        sim.run_until(t_event)?;
-        solve_seconds += start.elapsed().as_secs_f64();
-        sim.check_physical()?;
-        let t = sim.time();
-        if let Some(theta) = diagnostics::plateau(&problem, &sim.pressure, t) {
-            if plateau_history.last().is_none_or(|&(last, _)| t > last) {
-                history.row(&[t, problem.front.position(t), theta])?;
-                plateau_history.push((t, theta));
-            }
-        }
-        while next_output < output_times.len() && output_times[next_output] <= t_event + tolerance {
-            snapshots.push(write_profile(&mut profiles, &problem, &sim)?);
-            next_output += 1;
-        }
-        progress.set((1000.0 * t / t_end) as u64);
-    }
-    progress.finish();
-    profiles.finish()?;
-    history.finish()?;
+    let report = run_loop::run(&mut sim, &schedule, &mut outputs, &mut progress)?;
+    report.check_interrupted(dir, None)?;
+    let Outputs {
+        plateau_history,
+        snapshots,
+        ..
+    } = outputs;
 
-    // The rigid column's exact reference, solved once for the summary and the figure.
+    // The rigid column's reference, solved once for the summary and the figure.
     let reference = case.column.rigid.then(|| similarity_reference(&problem));
     let results = results(
         case,
@@ -102,7 +192,7 @@ pub fn run(case: &InfiltrationCase, ctx: &RunContext) -> Result<RunReport> {
     }
     Ok(RunReport {
         steps: sim.steps,
-        wall_seconds: solve_seconds,
+        wall_seconds: report.step_seconds,
         seed: None,
         results,
     })

@@ -8,6 +8,7 @@ pub mod dem;
 pub mod gas;
 pub mod infiltration;
 pub mod interrupt;
+pub mod run_loop;
 pub mod sweep;
 
 use std::path::{Path, PathBuf};

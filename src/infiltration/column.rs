@@ -173,7 +173,7 @@ mod tests {
     fn problem() -> Problem {
         let case: InfiltrationCase =
             toml::from_str("name = \"t\"\nmodel = \"infiltration\"\n").unwrap();
-        Problem::from_case(&case)
+        crate::drivers::infiltration::problem(&case)
     }
 
     #[test]

@@ -112,7 +112,6 @@ fn step_generic(c: &Column, p: &[f64], p_new: &mut [f64], faces: usize) -> bool 
 mod tests {
     use super::*;
     use crate::case::InfiltrationCase;
-    use crate::infiltration::Problem;
     use crate::infiltration::column::FaceTime;
 
     /// The dispatched kernel (AVX-512 or AVX2 where the CPU has them) and the baseline build
@@ -121,7 +120,7 @@ mod tests {
     fn every_instruction_set_path_gives_the_same_bits() {
         let case: InfiltrationCase =
             toml::from_str("name = \"t\"\nmodel = \"infiltration\"\n").expect("defaults");
-        let problem = Problem::from_case(&case);
+        let problem = crate::drivers::infiltration::problem(&case);
         let dt = case.numerics.dt;
         let t = 2000.0 * dt;
         let column = Column::new(&problem, dt, t, 2001.0 * dt, FaceTime::Old);

@@ -1,12 +1,51 @@
 //! The time loop of the infiltration model: state, scheme choice, stability control.
 
 use crate::case::infiltration::{Numerics, Scheme};
-use crate::case::{CaseError, Invalid};
-use crate::error::{Error, Result};
 
 use super::Problem;
 use super::column::{Column, FaceTime};
 use super::{explicit, implicit};
+
+/// Why an infiltration step failed.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Failure {
+    /// The explicit scheme's stability number exceeded 1 with a fixed Δt (Appendix A).
+    StabilityLimit {
+        /// Time of the step (s).
+        t: f64,
+        /// Where the number is largest (m).
+        x: f64,
+        /// The stability number r.
+        number: f64,
+        /// The step Δt (s).
+        dt: f64,
+        /// The largest stable Δt there (s).
+        dt_limit: f64,
+    },
+    /// The implicit step's Newton iteration did not converge.
+    Newton {
+        /// Time of the step (s).
+        t: f64,
+        /// Iterations taken.
+        iterations: usize,
+        /// The last update, relative to P_r.
+        update: f64,
+    },
+    /// A non-finite or non-positive pressure.
+    NonPhysical {
+        /// Time (s).
+        t: f64,
+        /// The node.
+        node: usize,
+        /// Its position (m).
+        x: f64,
+        /// The pressure found (Pa).
+        pressure: f64,
+    },
+}
+
+/// A step's outcome.
+pub type Result<T> = std::result::Result<T, Failure>;
 
 /// Steps between samples of the stability number for `max_stability` (every step is still
 /// checked against the limit).
@@ -138,20 +177,13 @@ impl Simulation {
             let check = explicit::stability(&self.column, &self.pressure, faces);
             let t = self.time();
             if !self.adaptive {
-                return Err(Error::Case(CaseError::Limit {
-                    invalid: Invalid::new(
-                        "numerics.dt",
-                        crate::case::num(self.dt),
-                        format!(
-                            "the explicit scheme is unstable here (stability number r = {:.3} > 1 at t = {t:.4e} s, x = {:.4} m); \
-                             the limit is numerics.dt <= {:.3e} s. Use a smaller numerics.dt, numerics.adaptive = true, \
-                             or numerics.scheme = \"implicit\"",
-                            check.number,
-                            self.problem.x(check.node),
-                            self.dt / check.number
-                        ),
-                    ),
-                }));
+                return Err(Failure::StabilityLimit {
+                    t,
+                    x: self.problem.x(check.node),
+                    number: check.number,
+                    dt: self.dt,
+                    dt_limit: self.dt / check.number,
+                });
             }
             // Halve Δt and redo the step from the same state.
             self.time_base = t;
@@ -177,13 +209,10 @@ impl Simulation {
             self.problem.p_r,
         );
         if !outcome.converged {
-            return Err(Error::Unstable {
+            return Err(Failure::Newton {
                 t: self.time(),
-                location: "implicit solve".into(),
-                detail: format!(
-                    "Newton did not converge in {} iterations (last update {:.3e} of P_r); reduce numerics.dt",
-                    outcome.iterations, outcome.update
-                ),
+                iterations: outcome.iterations,
+                update: outcome.update,
             });
         }
         self.max_newton_iterations = self.max_newton_iterations.max(outcome.iterations);
@@ -200,10 +229,11 @@ impl Simulation {
             .position(|p| !(p.is_finite() && *p > 0.0))
         {
             None => Ok(()),
-            Some(i) => Err(Error::Unstable {
+            Some(i) => Err(Failure::NonPhysical {
                 t: self.time(),
-                location: format!("node {i} (x = {:.4} m)", self.problem.x(i)),
-                detail: format!("pressure P = {}", self.pressure[i]),
+                node: i,
+                x: self.problem.x(i),
+                pressure: self.pressure[i],
             }),
         }
     }

@@ -24,6 +24,7 @@ pub fn format_number(v: f64) -> String {
 }
 
 impl CsvWriter {
+    /// Creates the file (truncating) and writes the header.
     pub fn create(path: &Path, header: &[&str]) -> Result<CsvWriter> {
         let file = File::create(path).map_err(|e| Error::io(path, e))?;
         let mut w = CsvWriter {
@@ -88,8 +89,13 @@ impl CsvWriter {
     }
 
     /// Flushes the buffer to disk.
-    pub fn finish(mut self) -> Result<()> {
+    pub fn flush(&mut self) -> Result<()> {
         self.out.flush().map_err(|e| Error::io(&self.path, e))
+    }
+
+    /// Flushes the buffer to disk and closes the file.
+    pub fn finish(mut self) -> Result<()> {
+        self.flush()
     }
 }
 

@@ -2,14 +2,18 @@
 //! coupled stepper and writes `profiles.csv`, `history.csv`, `parcels.csv`, `vtk/`, the
 //! figures and the results of SPEC §3.5.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use serde_json::{Map, Value};
 
 use crate::case::cmp_pic::{CmpPicCase, GasStart};
 use crate::drivers::{RunContext, RunReport};
-use crate::error::{Error, Result};
+
+use super::run_loop::{
+    self, Control, Cursor, End, Ending, Finish, History, LANDING, Model, Schedule, Targets,
+};
+use crate::error::Result;
 use crate::output::csv::{CsvWriter, format_number};
 use crate::output::progress::Progress;
 use crate::output::{self, json_number, pvd};
@@ -232,14 +236,108 @@ impl Context<'_> {
     }
 }
 
-fn run_in<const D: usize>(
+/// The coupled stepper takes gas steps (CFL and drag limits), shortened to land on the
+/// output times and the end.
+impl<const D: usize> Model for CoupledSimulation<D> {
+    fn time(&self) -> f64 {
+        CoupledSimulation::time(self)
+    }
+
+    fn steps(&self) -> u64 {
+        self.gas.steps()
+    }
+
+    fn advance(&mut self, targets: Targets) -> Result<()> {
+        let t = CoupledSimulation::time(self);
+        let mut dt = self.stable_dt();
+        if t + dt >= targets.landing * (1.0 - LANDING) {
+            dt = targets.landing - t;
+        }
+        Ok(self.step(dt)?)
+    }
+}
+
+/// What a cmp-pic run writes as it goes, and the checkpoints.
+struct Observer<'a, const D: usize> {
+    context: Context<'a>,
+    out: Outputs,
+    /// The loop state a fresh run or the checkpoint started from.
+    start: DriverState,
+    checkpoint: PathBuf,
+    /// Stop when the front head comes within `time.stop_margin` of the downstream end.
+    wall: Option<f64>,
+    stopped_by_front: bool,
+    final_front: Option<Front>,
+}
+
+impl<const D: usize> Observer<'_, D> {
+    /// Writes `checkpoint.bin`: the simulation and everything a restart needs besides it.
+    fn save(&mut self, sim: &CoupledSimulation<D>, cursor: Cursor) -> Result<()> {
+        let state = DriverState {
+            next_record: cursor.next_history,
+            snapshots: self.out.snapshot_offset + self.out.snapshots.len() as u64,
+            records: self.out.records.clone(),
+            ..self.start.clone()
+        };
+        checkpoint::write(&self.checkpoint, self.context.case, sim, &state)
+    }
+
+    /// Closes the tables and writes the VTK series.
+    fn close(&mut self) -> Result<()> {
+        self.out.profiles.flush()?;
+        self.out.history.flush()?;
+        if let Some(p) = self.out.parcels.as_mut() {
+            p.flush()?;
+        }
+        if self.context.case.output.vtk {
+            pvd::write_parts(
+                &self.context.dir.join("vtk").join("series.pvd"),
+                &self.out.vtk,
+            )?;
+        }
+        Ok(())
+    }
+}
+
+impl<const D: usize> run_loop::Observer<CoupledSimulation<D>> for Observer<'_, D> {
+    fn snapshot(&mut self, sim: &CoupledSimulation<D>) -> Result<()> {
+        self.context.snapshot(sim, &mut self.out).map(|_| ())
+    }
+
+    fn record(&mut self, sim: &CoupledSimulation<D>) -> Result<Control> {
+        let front = self.context.record(sim, &mut self.out)?;
+        if self.wall.is_some_and(|wall| front.x_head >= wall) {
+            self.stopped_by_front = true;
+            return Ok(Control::Stop);
+        }
+        Ok(Control::Continue)
+    }
+
+    fn checkpoint(&mut self, sim: &CoupledSimulation<D>, cursor: Cursor) -> Result<()> {
+        self.save(sim, cursor)
+    }
+
+    /// The final checkpoint (a failed step leaves the gas and the parcels out of step with
+    /// each other: the last good checkpoint stays), then the last good state's record and
+    /// snapshot, whether or not the run finished.
+    fn finish(&mut self, sim: &CoupledSimulation<D>, finish: Finish, cursor: Cursor) -> Result<()> {
+        if finish.ending != Ending::Failed {
+            self.save(sim, cursor)?;
+        }
+        if self.out.records.last().map(|r| r.t) != Some(sim.time()) {
+            self.context.record(sim, &mut self.out)?;
+        }
+        self.final_front = Some(self.context.snapshot(sim, &mut self.out)?);
+        self.close()
+    }
+}
+
+/// A fresh run's simulation at t = 0 and its loop state, or the checkpoint's.
+fn start<const D: usize>(
     case: &CmpPicCase,
-    ctx: &RunContext,
     from: Option<&Path>,
-) -> Result<RunReport> {
-    let dir = &ctx.out_dir;
-    let setup_start = Instant::now();
-    let (mut sim, start) = match from {
+) -> Result<(CoupledSimulation<D>, DriverState)> {
+    match from {
         None => {
             let (sim, settle_residual) = setup::simulation::<D>(case)?;
             let start = DriverState {
@@ -251,29 +349,28 @@ fn run_in<const D: usize>(
                 bed: bed(case, &sim),
                 settle_residual,
             };
-            (sim, start)
+            Ok((sim, start))
         }
-        Some(from) => checkpoint::read::<D>(&from.join(checkpoint::FILE), case)?,
-    };
-    let setup_seconds = setup_start.elapsed().as_secs_f64();
-    let settle_residual = start.settle_residual;
-    let bed = start.bed;
+        Some(from) => checkpoint::read::<D>(&from.join(checkpoint::FILE), case),
+    }
+}
+
+/// The front diagnostics' settings for a run whose bed measured `bed`.
+fn front_settings(case: &CmpPicCase, bed: &Bed) -> FrontSettings {
     let p0 = case.gas.p0;
     let p_r = case.p_r();
-    let t_r = theory::reflected_temperature(case.shock.mach, case.gas.gamma, case.gas.t0);
-    let settings = FrontSettings {
+    FrontSettings {
         phi0: bed.phi0,
         mean_parcel_diameter: bed.mean_diameter,
         p0,
         p_r,
-        t_r,
+        t_r: theory::reflected_temperature(case.shock.mach, case.gas.gamma, case.gas.t0),
         velocity_floor: 0.05 * ((p_r - p0) / case.column.rho_p).sqrt(),
-    };
-    let context = Context {
-        case,
-        dir,
-        settings,
-    };
+    }
+}
+
+/// The open tables of a run starting from `start`.
+fn outputs(case: &CmpPicCase, dir: &Path, start: &DriverState) -> Result<Outputs> {
     if case.output.vtk {
         output::create_dir(&dir.join("vtk"))?;
     }
@@ -281,181 +378,131 @@ fn run_in<const D: usize>(
     history_header.extend(case.output.probes.iter().map(|&p| probe_column(p)));
     history_header.extend(HISTORY_TOTALS.iter().map(|s| s.to_string()));
     let history_header: Vec<&str> = history_header.iter().map(String::as_str).collect();
-    let mut out = Outputs {
-        profiles: CsvWriter::create(&dir.join("profiles.csv"), &PROFILE_HEADER)?,
-        history: CsvWriter::create(&dir.join("history.csv"), &history_header)?,
-        parcels: if case.output.parcels {
-            Some(CsvWriter::create(
+    let parcels = case
+        .output
+        .parcels
+        .then(|| {
+            CsvWriter::create(
                 &dir.join("parcels.csv"),
                 &crate::drivers::dem::PARCELS_HEADER,
-            )?)
-        } else {
-            None
-        },
+            )
+        })
+        .transpose()?;
+    Ok(Outputs {
+        profiles: CsvWriter::create(&dir.join("profiles.csv"), &PROFILE_HEADER)?,
+        history: CsvWriter::create(&dir.join("history.csv"), &history_header)?,
+        parcels,
         vtk: Vec::new(),
         records: start.records.clone(),
         probe_pressures: vec![vec![f64::NAN; case.output.probes.len()]; start.records.len()],
         snapshot_offset: start.snapshots,
         snapshots: Vec::new(),
         seconds: 0.0,
-    };
-    context.snapshot(&sim, &mut out)?;
-    if from.is_none() {
-        context.record(&sim, &mut out)?;
-    }
-    let initial_energy = start.initial_energy;
-    let initial_parcel_energy = start.initial_parcel_energy;
+    })
+}
 
-    let t_end = case.time.t_end;
-    let mut snapshot_times: Vec<f64> = case.output.times.clone();
-    snapshot_times.sort_by(f64::total_cmp);
-    snapshot_times.dedup();
+fn run_in<const D: usize>(
+    case: &CmpPicCase,
+    ctx: &RunContext,
+    from: Option<&Path>,
+) -> Result<RunReport> {
+    let dir = &ctx.out_dir;
+    let setup_start = Instant::now();
+    let (mut sim, start) = start::<D>(case, from)?;
+    let setup_seconds = setup_start.elapsed().as_secs_f64();
     let t_start = sim.time();
-    let mut next_snapshot = snapshot_times
-        .iter()
-        .filter(|&&ts| t_start >= ts * (1.0 - 1e-12))
-        .count();
-    let interval = case.output.history_interval;
-    let mut next_record = start.next_record;
-    let checkpoint_interval = case.output.checkpoint_interval;
-    let mut next_checkpoint = ((t_start / checkpoint_interval).floor() + 1.0) * checkpoint_interval;
-    let checkpoint_path = dir.join(checkpoint::FILE);
-    // Everything a restart needs besides the simulation, as of now.
-    let save = |sim: &CoupledSimulation<D>, out: &mut Outputs, next_record: f64| -> Result<()> {
-        let start_write = Instant::now();
-        let state = DriverState {
-            next_record,
-            snapshots: out.snapshot_offset + out.snapshots.len() as u64,
-            records: out.records.clone(),
-            ..start.clone()
-        };
-        checkpoint::write(&checkpoint_path, case, sim, &state)?;
-        out.seconds += start_write.elapsed().as_secs_f64();
-        Ok(())
-    };
     let margin_stop = case.initial.gas == GasStart::Shock && case.time.stop_margin > 0.0;
-    let wall = case.tube_length() - case.time.stop_margin;
-    let scale = 1000.0 / t_end;
-    let mut progress = Progress::new(
-        case.time.steps.unwrap_or((t_end * scale).round() as u64),
-        &case.name,
-        ctx.quiet,
-    );
-    let solve_start = Instant::now();
-    let mut failure = None;
-    let mut stopped_by_front = false;
-    let mut interrupted = false;
-    loop {
-        let t = sim.time();
-        let done = match case.time.steps {
-            Some(n) => sim.gas.steps() >= n,
-            None => t >= t_end * (1.0 - 1e-12),
-        };
-        if done {
-            break;
-        }
-        let mut dt = sim.stable_dt();
-        if case.time.steps.is_none() {
-            let target = snapshot_times
-                .get(next_snapshot)
-                .copied()
-                .unwrap_or(t_end)
-                .min(t_end);
-            if t + dt >= target - 1e-12 * target {
-                dt = target - t;
-            }
-        }
-        if let Err(e) = sim.step(dt) {
-            failure = Some(e);
-            break;
-        }
-        let t = sim.time();
-        if snapshot_times
-            .get(next_snapshot)
-            .is_some_and(|&ts| t >= ts * (1.0 - 1e-12))
-        {
-            next_snapshot += 1;
-            if t < t_end * (1.0 - 1e-12) {
-                context.snapshot(&sim, &mut out)?;
-            }
-        }
-        if t >= next_record * (1.0 - 1e-12) {
-            next_record += interval;
-            let front = context.record(&sim, &mut out)?;
-            if margin_stop && front.x_head >= wall {
-                stopped_by_front = true;
-                break;
-            }
-        }
-        progress.set(match case.time.steps {
-            Some(_) => sim.gas.steps(),
-            None => (t * scale).round() as u64,
-        });
-        if crate::drivers::interrupt::requested() {
-            interrupted = true;
-            break;
-        }
-        if checkpoint_interval > 0.0 && t >= next_checkpoint * (1.0 - 1e-12) {
-            while next_checkpoint <= t * (1.0 + 1e-12) {
-                next_checkpoint += checkpoint_interval;
-            }
-            save(&sim, &mut out, next_record)?;
-        }
+    let mut observer = Observer {
+        context: Context {
+            case,
+            dir,
+            settings: front_settings(case, &start.bed),
+        },
+        out: outputs(case, dir, &start)?,
+        checkpoint: dir.join(checkpoint::FILE),
+        wall: margin_stop.then(|| case.tube_length() - case.time.stop_margin),
+        stopped_by_front: false,
+        final_front: None,
+        start,
+    };
+    observer.context.snapshot(&sim, &mut observer.out)?;
+    if from.is_none() {
+        observer.context.record(&sim, &mut observer.out)?;
     }
-    progress.finish();
-    // A failed step leaves the gas and the parcels out of step with each other: the last
-    // good checkpoint stays. Otherwise this is the final one (or the one Ctrl-C asked for).
-    if failure.is_none() {
-        save(&sim, &mut out, next_record)?;
-    }
-    let solve_seconds = solve_start.elapsed().as_secs_f64() - out.seconds;
-    // The last good state is written whether or not the run finished.
-    let last = out.records.last().map(|r| r.t);
-    if last != Some(sim.time()) {
-        context.record(&sim, &mut out)?;
-    }
-    let final_front = context.snapshot(&sim, &mut out)?;
-    let Outputs {
-        profiles,
-        history,
-        parcels,
-        vtk,
-        records,
-        probe_pressures,
-        snapshots,
+    let end = match case.time.steps {
+        Some(n) => End::Steps(n),
+        None => End::Time(case.time.t_end),
+    };
+    let schedule = Schedule::new(end, case.output.times.clone())
+        .with_history(History::Every {
+            interval: case.output.history_interval,
+            first: observer.start.next_record,
+        })
+        .with_checkpoints(case.output.checkpoint_interval);
+    let mut progress = Progress::new(1000, &case.name, ctx.quiet);
+    let report = run_loop::run(&mut sim, &schedule, &mut observer, &mut progress)?;
+    report.check_interrupted(dir, Some(observer.checkpoint.clone()))?;
+    let Observer {
+        out,
+        start,
+        final_front,
+        stopped_by_front,
         ..
-    } = out;
-    profiles.finish()?;
-    history.finish()?;
-    if let Some(p) = parcels {
-        p.finish()?;
-    }
-    if case.output.vtk {
-        pvd::write_parts(&dir.join("vtk").join("series.pvd"), &vtk)?;
-    }
-    if let Some(e) = failure {
-        return Err(setup::unstable(&e));
-    }
-    if interrupted {
-        return Err(Error::Interrupted {
-            t: sim.time(),
-            checkpoint: checkpoint_path,
-            dir: dir.clone(),
-        });
-    }
+    } = observer;
+    let final_front = final_front.expect("finish took the final snapshot");
     if case.output.plots {
-        plots::write_all(case, &snapshots, &records, &probe_pressures, dir)?;
+        plots::write_all(
+            case,
+            &out.snapshots,
+            &out.records,
+            &out.probe_pressures,
+            dir,
+        )?;
         plots::write_parcels_picture(case, &sim.dem.parcels, &final_front, sim.time(), dir)?;
     }
-
     let mut r = Map::new();
-    let n = sim.dem.parcels.len();
+    run_facts(case, &sim, &start, setup_seconds, &mut r);
+    r.insert("stopped_by_front".into(), stopped_by_front.into());
+    if let Some(from) = from {
+        r.insert("restarted_from".into(), from.display().to_string().into());
+        r.insert("restart_time".into(), json_number(t_start));
+    }
+    results(case, &start.bed, &out.records, &final_front, &mut r);
+    r.insert("energy_budget".into(), energy_budget(&sim, &start));
+    let timing = sim.timing();
+    let mut t = Map::new();
+    for (name, seconds) in [
+        ("gas", timing.gas),
+        ("parcels", timing.parcels),
+        ("coupling", timing.coupling),
+        ("output", report.observer_seconds),
+    ] {
+        t.insert(name.into(), json_number(seconds));
+    }
+    r.insert("seconds".into(), Value::Object(t));
+    Ok(RunReport {
+        steps: sim.gas.steps(),
+        wall_seconds: report.step_seconds,
+        seed: Some(case.initial.seed),
+        results: r,
+    })
+}
+
+/// What the run was: sizes, steps, the set-up.
+fn run_facts<const D: usize>(
+    case: &CmpPicCase,
+    sim: &CoupledSimulation<D>,
+    start: &DriverState,
+    setup_seconds: f64,
+    r: &mut Map<String, Value>,
+) {
+    let p_r = case.p_r();
+    let t_r = theory::reflected_temperature(case.shock.mach, case.gas.gamma, case.gas.t0);
     r.insert("dimension".into(), D.into());
-    r.insert("parcels".into(), n.into());
+    r.insert("parcels".into(), sim.dem.parcels.len().into());
     r.insert("cells".into(), sim.gas.grid().interior_len().into());
     r.insert("threads".into(), rayon::current_num_threads().into());
     r.insert("t_final".into(), json_number(sim.time()));
-    r.insert("stopped_by_front".into(), stopped_by_front.into());
     r.insert("gas_steps".into(), sim.gas.steps().into());
     r.insert("dem_steps".into(), sim.dem.steps.into());
     r.insert("neighbour_rebuilds".into(), sim.dem.rebuilds.into());
@@ -463,19 +510,18 @@ fn run_in<const D: usize>(
     r.insert("setup_seconds".into(), json_number(setup_seconds));
     r.insert(
         "settle_energy_residual".into(),
-        json_number(settle_residual),
+        json_number(start.settle_residual),
     );
     r.insert("p_r".into(), json_number(p_r));
     r.insert("T_r".into(), json_number(t_r));
-    if let Some(from) = from {
-        r.insert("restarted_from".into(), from.display().to_string().into());
-        r.insert("restart_time".into(), json_number(t_start));
-    }
-    results(case, &bed, &records, &final_front, &mut r);
+}
+
+/// Where the energy went: gas (with what left through the ends), parcels, the exchange.
+fn energy_budget<const D: usize>(sim: &CoupledSimulation<D>, start: &DriverState) -> Value {
     let transfers = sim.transfers();
-    let gas_change = sim.gas.totals().energy * sim.depth() - initial_energy
+    let gas_change = sim.gas.totals().energy * sim.depth() - start.initial_energy
         + sim.gas.boundary_outflow().energy * sim.depth();
-    let parcel_change = sim.dem.energy() - initial_parcel_energy;
+    let parcel_change = sim.dem.energy() - start.initial_parcel_energy;
     let mut budget = Map::new();
     budget.insert("gas_change_with_outflow".into(), json_number(gas_change));
     budget.insert(
@@ -502,24 +548,7 @@ fn run_in<const D: usize>(
         "gas_residual".into(),
         json_number(gas_change + transfers.drag_work - transfers.nozzling),
     );
-    r.insert("energy_budget".into(), Value::Object(budget));
-    let timing = sim.timing();
-    let mut t = Map::new();
-    for (name, seconds) in [
-        ("gas", timing.gas),
-        ("parcels", timing.parcels),
-        ("coupling", timing.coupling),
-        ("output", 0.0),
-    ] {
-        t.insert(name.into(), json_number(seconds));
-    }
-    r.insert("seconds".into(), Value::Object(t));
-    Ok(RunReport {
-        steps: sim.gas.steps(),
-        wall_seconds: solve_seconds,
-        seed: Some(case.initial.seed),
-        results: r,
-    })
+    Value::Object(budget)
 }
 
 /// The SPEC §3.5 results: steady-window averages beside their Eq 14/15/24 predictions
