@@ -16,16 +16,14 @@ use crate::error::{Error, Result};
 use crate::output::csv::CsvWriter;
 use crate::output::plot::{self, Chart, DiscPicture, Series, Style};
 use crate::output::progress::Progress;
-use crate::output::{self, json_number, pvd, vtu};
+use crate::output::{self, json_number, pvd};
 
 use crate::parcels::boundary::Domain;
 use crate::parcels::contact::ContactLaw;
 use crate::parcels::packing::{PackingError, PackingSpec, pack};
-use crate::parcels::profile::Profile;
-use crate::parcels::random::{Random, STREAM_VELOCITY};
+use crate::parcels::setup;
 use crate::parcels::store::{MassModel, Parcels};
 use crate::parcels::verlet::{Instability, NoExternal, Simulation, smallest_contact_time};
-use crate::parcels::voronoi;
 
 /// Steps between progress updates (and the longest uninterrupted `advance`).
 const BLOCK: u64 = 1000;
@@ -115,7 +113,7 @@ fn prepare<const D: usize>(case: &DemCase) -> Result<Prepared<D>> {
             let seconds = start.elapsed().as_secs_f64();
             let mut parcels = packing.parcels;
             if case.initial.speed > 0.0 {
-                random_velocities(&mut parcels, case.initial.speed, case.initial.seed);
+                setup::random_velocities(&mut parcels, case.initial.speed, case.initial.seed);
             }
             Ok(Prepared {
                 parcels,
@@ -124,69 +122,21 @@ fn prepare<const D: usize>(case: &DemCase) -> Result<Prepared<D>> {
             })
         }
         Setup::Collision => Ok(Prepared {
-            parcels: collision_parcels(case),
+            parcels: setup::binary_collision(
+                &setup::Collision {
+                    d_small: c.d_min,
+                    d_large: c.d_max,
+                    d_p: c.d_p,
+                    rho_p: c.rho_p,
+                    mass_model: mass_model(case),
+                    speed: case.initial.speed,
+                },
+                extent(case),
+            ),
             domain: Domain::with_walls(extent(case), periodic(case)),
             packing: None,
         }),
     }
-}
-
-/// Random directions at `speed`, then the mass-weighted mean removed (zero momentum).
-fn random_velocities<const D: usize>(parcels: &mut Parcels<D>, speed: f64, seed: u64) {
-    let mut random = Random::new(seed, STREAM_VELOCITY);
-    for v in parcels.velocity.iter_mut() {
-        *v = random.unit_vector::<D>().map(|c| speed * c);
-    }
-    let total_mass: f64 = parcels.mass.iter().sum();
-    let momentum = parcels.momentum();
-    for v in parcels.velocity.iter_mut() {
-        for k in 0..D {
-            v[k] -= momentum[k] / total_mass;
-        }
-    }
-}
-
-/// Parcel 0 (d_min) and parcel 1 (d_max) head-on at the column centre with zero total
-/// momentum and relative speed `initial.speed`; parcel 2 (d_min) moving at that speed
-/// onto the wall at x = 0. Each starts a thousandth of d_min from contact.
-fn collision_parcels<const D: usize>(case: &DemCase) -> Parcels<D> {
-    let c = &case.column;
-    let model = mass_model(case);
-    let (m0, m1) = (model.mass(c.d_min, c.rho_p), model.mass(c.d_max, c.rho_p));
-    let speed = case.initial.speed;
-    let gap = 1e-3 * c.d_min;
-    let mut centre: [f64; D] =
-        std::array::from_fn(|k| if k == 0 { 0.0 } else { 0.5 * c.span[k - 1] });
-    let along = |x: f64, centre: &mut [f64; D]| {
-        centre[0] = x;
-        *centre
-    };
-    let velocity = |u: f64| -> [f64; D] { std::array::from_fn(|k| if k == 0 { u } else { 0.0 }) };
-    let mut parcels = Parcels::new();
-    let middle = 0.5 * c.length;
-    let half_contact = 0.25 * (c.d_min + c.d_max) + 0.5 * gap;
-    parcels.push(
-        along(middle - half_contact, &mut centre),
-        velocity(speed * m1 / (m0 + m1)),
-        c.d_min,
-        m0,
-        c.d_p,
-    );
-    parcels.push(
-        along(middle + half_contact, &mut centre),
-        velocity(-speed * m0 / (m0 + m1)),
-        c.d_max,
-        m1,
-        c.d_p,
-    );
-    parcels.push(
-        along(0.5 * c.d_min + gap, &mut centre),
-        velocity(-speed),
-        c.d_min,
-        m0,
-        c.d_p,
-    );
-    parcels
 }
 
 /// The run error of an unstable DEM step: where and when.
@@ -226,7 +176,7 @@ fn snapshot<const D: usize>(
         .output
         .vtk
         .then(|| format!("parcels_{:04}.vtu", writers.vtk.len()));
-    let (profile, phi_local) = write_parcels(
+    let (profile, phi_local) = crate::output::parcels::write(
         sim,
         t,
         case.output.profile_dx,
@@ -304,106 +254,6 @@ impl<const D: usize> run_loop::Observer<Simulation<D>> for Observer<'_, D> {
     }
 }
 
-/// Header of `parcels.csv`.
-pub const PARCELS_HEADER: [&str; 10] =
-    ["t", "id", "x", "y", "z", "vx", "vy", "vz", "d", "phi_local"];
-
-/// Writes every parcel by id at time `t` as `parcels.csv` rows and (when given) a `.vtu`
-/// file; returns the span-averaged profile (bins of `bin` m) and φ_local by id.
-pub fn write_parcels<const D: usize>(
-    sim: &Simulation<D>,
-    t: f64,
-    bin: f64,
-    csv: Option<&mut CsvWriter>,
-    vtu_path: Option<&Path>,
-) -> Result<(Profile, Vec<f64>)> {
-    let p = &sim.parcels;
-    let domain = &sim.domain;
-    let order = p.index_of_ids();
-    let mut position: Vec<[f64; D]> = order.iter().map(|&k| p.position[k as usize]).collect();
-    for x in position.iter_mut() {
-        domain.wrap(x);
-    }
-    let diameter: Vec<f64> = order.iter().map(|&k| p.diameter[k as usize]).collect();
-    // Between neighbour rebuilds parcels may sit up to a skin outside a periodic box.
-    let mut wrapped = p.clone();
-    for x in wrapped.position.iter_mut() {
-        domain.wrap(x);
-    }
-    let profile = Profile::along_x(&wrapped, domain, bin);
-    let phi_local = local_fraction(&position, &diameter, domain, &profile);
-    let point =
-        |x: &[f64; D]| -> [f64; 3] { std::array::from_fn(|k| if k < D { x[k] } else { 0.0 }) };
-    let velocity: Vec<[f64; 3]> = order
-        .iter()
-        .map(|&k| point(&p.velocity[k as usize]))
-        .collect();
-    if let Some(out) = csv {
-        for id in 0..position.len() {
-            let x = point(&position[id]);
-            let v = velocity[id];
-            out.row(&[
-                t,
-                id as f64,
-                x[0],
-                x[1],
-                x[2],
-                v[0],
-                v[1],
-                v[2],
-                diameter[id],
-                phi_local[id],
-            ])?;
-        }
-    }
-    if let Some(path) = vtu_path {
-        let points: Vec<[f64; 3]> = position.iter().map(point).collect();
-        let ids: Vec<f64> = (0..points.len()).map(|id| id as f64).collect();
-        vtu::write_points(
-            path,
-            &points,
-            &[
-                ("id", &ids),
-                ("diameter", &diameter),
-                ("phi_local", &phi_local),
-            ],
-            &[("velocity", &velocity)],
-        )?;
-    }
-    Ok((profile, phi_local))
-}
-
-/// φ_local per parcel: the radical Voronoi fraction in 2D; in 3D (no tessellation yet)
-/// the span-averaged fraction of the parcel's profile bin.
-fn local_fraction<const D: usize>(
-    position: &[[f64; D]],
-    diameter: &[f64],
-    domain: &Domain<D>,
-    profile: &Profile,
-) -> Vec<f64> {
-    if D == 2 {
-        let planar: Vec<[f64; 2]> = position.iter().map(|x| [x[0], x[1]]).collect();
-        let plane = Domain::<2> {
-            low: [domain.low[0], domain.low[1]],
-            high: [domain.high[0], domain.high[1]],
-            periodic: [domain.periodic[0], domain.periodic[1]],
-            walls: Vec::new(),
-        };
-        return voronoi::local_volume_fraction(&planar, diameter, &plane);
-    }
-    let width = profile
-        .x
-        .get(1)
-        .map_or(domain.length(0), |x1| x1 - profile.x[0]);
-    position
-        .iter()
-        .map(|x| {
-            let b = ((x[0] - domain.low[0]) / width).floor().max(0.0) as usize;
-            profile.phi[b.min(profile.phi.len() - 1)]
-        })
-        .collect()
-}
-
 fn run_in<const D: usize>(case: &DemCase, ctx: &RunContext) -> Result<RunReport> {
     let dir = &ctx.out_dir;
     let prepared = prepare::<D>(case)?;
@@ -434,7 +284,7 @@ fn run_in<const D: usize>(case: &DemCase, ctx: &RunContext) -> Result<RunReport>
         parcels: if case.output.parcels {
             Some(CsvWriter::create(
                 &dir.join("parcels.csv"),
-                &PARCELS_HEADER,
+                &crate::output::parcels::HEADER,
             )?)
         } else {
             None

@@ -18,6 +18,7 @@ use crate::error::{Error, Result};
 use crate::gas::boundary::{Boundaries, Boundary, InflowState};
 use crate::gas::eos::IdealGas;
 use crate::gas::exact_riemann::ExactRiemann;
+use crate::gas::reference::Reference;
 use crate::gas::grid::Grid;
 use crate::gas::initial::{Initial, Slab, post_shock};
 use crate::gas::law::Primitive;
@@ -29,91 +30,6 @@ use crate::output::plot::{self, Chart, Series, Style};
 use crate::output::progress::Progress;
 use crate::output::{self, json_number, pvd, vti};
 use crate::theory;
-
-/// An exact solution the run is compared with.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Reference {
-    /// A Riemann problem with its discontinuity at `position` at t = 0.
-    Riemann { exact: ExactRiemann, position: f64 },
-    /// A shock from `position` towards a wall at `wall`, and its reflection (`reflected` is the
-    /// Riemann problem of the post-shock gas against its mirror image).
-    Reflection {
-        behind: Slab,
-        ahead: Slab,
-        speed: f64,
-        position: f64,
-        wall: f64,
-        reflected: ExactRiemann,
-    },
-    /// A density wave advected with the uniform velocity.
-    Wave(Initial),
-}
-
-impl Reference {
-    /// Exact average over the cell `[a, b]` at time t (the midpoint value for discontinuous
-    /// solutions).
-    pub fn cell_value(&self, a: f64, b: f64, t: f64) -> Primitive<1> {
-        let x = 0.5 * (a + b);
-        match self {
-            Reference::Riemann { exact, position } => {
-                if t > 0.0 {
-                    exact.sample((x - position) / t)
-                } else if x < *position {
-                    exact.left
-                } else {
-                    exact.right
-                }
-            }
-            Reference::Reflection {
-                behind,
-                ahead,
-                speed,
-                position,
-                wall,
-                reflected,
-            } => {
-                let t_hit = (wall - position) / speed;
-                if t <= t_hit {
-                    let front = position + speed * t;
-                    if x < front { behind } else { ahead }.primitive()
-                } else if x < self.reflected_shock(t).unwrap_or(*wall) {
-                    behind.primitive()
-                } else {
-                    Primitive {
-                        rho: reflected.rho_star(true),
-                        u: [0.0],
-                        p: reflected.p_star,
-                    }
-                }
-            }
-            Reference::Wave(initial) => {
-                let Initial::DensityWave { mean, .. } = initial else {
-                    return initial.at(x).primitive();
-                };
-                initial
-                    .cell_average(a - mean.u * t, b - mean.u * t)
-                    .primitive()
-            }
-        }
-    }
-
-    /// Position of the reflected shock at t, once the incident one has hit the wall.
-    pub fn reflected_shock(&self, t: f64) -> Option<f64> {
-        match self {
-            Reference::Reflection {
-                speed,
-                position,
-                wall,
-                reflected,
-                ..
-            } => {
-                let t_hit = (wall - position) / speed;
-                (t > t_hit).then(|| wall + reflected.wave_speeds().0 * (t - t_hit))
-            }
-            _ => None,
-        }
-    }
-}
 
 /// The solver and the exact reference a case describes.
 pub struct Setup<const D: usize> {
@@ -363,7 +279,7 @@ impl Recorder<'_> {
         }
         if let Some(series) = &mut self.vtk {
             let file = format!("gas_{:04}.vti", series.len());
-            write_vti(&self.dir.join("vtk").join(&file), solver)?;
+            vti::write_gas(&self.dir.join("vtk").join(&file), solver)?;
             series.push((t, file));
         }
         Ok(profile)
@@ -444,42 +360,6 @@ impl<const D: usize> run_loop::Observer<Solver<D>> for Observer<'_> {
         self.recorder.finish()?;
         self.history.flush()
     }
-}
-
-/// Writes the gas fields (ρ, p, T, ε, u) of every interior cell as a `.vti` image.
-pub fn write_vti<const D: usize>(path: &Path, solver: &Solver<D>) -> Result<()> {
-    let grid = solver.grid();
-    let w = solver.primitives();
-    let gas = solver.gas();
-    let cells: Vec<usize> = grid.interior_indices().collect();
-    let take = |v: &[f64]| -> Vec<f64> { cells.iter().map(|&c| v[c]).collect() };
-    let temperature: Vec<f64> = cells
-        .iter()
-        .map(|&c| gas.temperature(w.rho[c], w.p[c]))
-        .collect();
-    let mut fields = vec![
-        ("rho".to_string(), take(&w.rho)),
-        ("p".to_string(), take(&w.p)),
-        ("T".to_string(), temperature),
-        ("eps".to_string(), take(&solver.porosity().eps)),
-    ];
-    for (k, axis) in ["x", "y", "z"].iter().enumerate().take(D) {
-        fields.push((format!("u_{axis}"), take(&w.u[k])));
-    }
-    let pad = |f: &dyn Fn(usize) -> f64, default: f64| -> [f64; 3] {
-        std::array::from_fn(|k| if k < D { f(k) } else { default })
-    };
-    let named: Vec<(&str, &[f64])> = fields
-        .iter()
-        .map(|(n, v)| (n.as_str(), v.as_slice()))
-        .collect();
-    vti::write_image(
-        path,
-        std::array::from_fn(|k| if k < D { grid.cells[k] } else { 1 }),
-        pad(&|k| grid.lower[k], 0.0),
-        pad(&|k| grid.dx[k], grid.dx[0]),
-        &named,
-    )
 }
 
 fn run_in<const D: usize>(case: &GasCase, ctx: &RunContext) -> Result<RunReport> {

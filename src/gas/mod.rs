@@ -9,6 +9,7 @@ pub mod law;
 pub mod porosity;
 pub mod profile;
 pub mod recon;
+pub mod reference;
 pub mod riemann;
 pub mod rk;
 pub mod solver;
@@ -23,6 +24,7 @@ pub use initial::{Initial, Slab, post_shock};
 pub use law::{ConservationLaw, Conserved, Euler, Primitive};
 pub use porosity::Porosity;
 pub use profile::Profile;
+pub use reference::Reference;
 pub use solver::{
     NonPhysical, Numerics, Outflow, ReconstructionKind, RiemannKind, Scales, Solver, Totals,
 };

@@ -1,8 +1,10 @@
 //! Output files: CSV tables, the JSON summary, PNG figures, ParaView series, progress.
 //!
-//! Nothing here is read by the physics; a model's driver writes through these helpers.
+//! Outputs read solver state and are never read by it: the solver folders import nothing
+//! from here. A model's driver writes through these helpers.
 
 pub mod csv;
+pub mod parcels;
 pub mod plot;
 pub mod progress;
 pub mod pvd;

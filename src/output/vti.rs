@@ -4,6 +4,7 @@ use std::io::Write;
 use std::path::Path;
 
 use crate::error::{Error, Result};
+use crate::gas::Solver;
 
 /// Writes cell fields of an `nx × ny × nz` image (x fastest; missing axes have one cell) with
 /// the given origin and spacing. Every field must hold one value per cell.
@@ -49,4 +50,40 @@ pub fn write_image(
     w.write_all(b"\n  </AppendedData>\n</VTKFile>\n")
         .map_err(io)?;
     w.flush().map_err(io)
+}
+
+/// Writes the gas fields (ρ, p, T, ε, u) of every interior cell as a `.vti` image.
+pub fn write_gas<const D: usize>(path: &Path, solver: &Solver<D>) -> Result<()> {
+    let grid = solver.grid();
+    let w = solver.primitives();
+    let gas = solver.gas();
+    let cells: Vec<usize> = grid.interior_indices().collect();
+    let take = |v: &[f64]| -> Vec<f64> { cells.iter().map(|&c| v[c]).collect() };
+    let temperature: Vec<f64> = cells
+        .iter()
+        .map(|&c| gas.temperature(w.rho[c], w.p[c]))
+        .collect();
+    let mut fields = vec![
+        ("rho".to_string(), take(&w.rho)),
+        ("p".to_string(), take(&w.p)),
+        ("T".to_string(), temperature),
+        ("eps".to_string(), take(&solver.porosity().eps)),
+    ];
+    for (k, axis) in ["x", "y", "z"].iter().enumerate().take(D) {
+        fields.push((format!("u_{axis}"), take(&w.u[k])));
+    }
+    let pad = |f: &dyn Fn(usize) -> f64, default: f64| -> [f64; 3] {
+        std::array::from_fn(|k| if k < D { f(k) } else { default })
+    };
+    let named: Vec<(&str, &[f64])> = fields
+        .iter()
+        .map(|(n, v)| (n.as_str(), v.as_slice()))
+        .collect();
+    write_image(
+        path,
+        std::array::from_fn(|k| if k < D { grid.cells[k] } else { 1 }),
+        pad(&|k| grid.lower[k], 0.0),
+        pad(&|k| grid.dx[k], grid.dx[0]),
+        &named,
+    )
 }

@@ -1,6 +1,7 @@
 //! Span-averaged profiles along the column axis x: solid fraction and mean parcel velocity.
 
 use super::boundary::Domain;
+use super::voronoi;
 use super::store::{Parcels, contact_measure};
 
 /// Profiles in bins of equal width along x, parcels binned by centre (so Σ φ·bin
@@ -48,4 +49,35 @@ impl Profile {
                 .collect(),
         }
     }
+}
+
+/// φ_local per parcel: the radical Voronoi fraction in 2D; in 3D (no tessellation yet)
+/// the span-averaged fraction of the parcel's profile bin.
+pub fn local_fraction<const D: usize>(
+    position: &[[f64; D]],
+    diameter: &[f64],
+    domain: &Domain<D>,
+    profile: &Profile,
+) -> Vec<f64> {
+    if D == 2 {
+        let planar: Vec<[f64; 2]> = position.iter().map(|x| [x[0], x[1]]).collect();
+        let plane = Domain::<2> {
+            low: [domain.low[0], domain.low[1]],
+            high: [domain.high[0], domain.high[1]],
+            periodic: [domain.periodic[0], domain.periodic[1]],
+            walls: Vec::new(),
+        };
+        return voronoi::local_volume_fraction(&planar, diameter, &plane);
+    }
+    let width = profile
+        .x
+        .get(1)
+        .map_or(domain.length(0), |x1| x1 - profile.x[0]);
+    position
+        .iter()
+        .map(|x| {
+            let b = ((x[0] - domain.low[0]) / width).floor().max(0.0) as usize;
+            profile.phi[b.min(profile.phi.len() - 1)]
+        })
+        .collect()
 }

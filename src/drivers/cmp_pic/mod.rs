@@ -166,7 +166,7 @@ impl Context<'_> {
         let index = out.snapshot_offset + out.snapshots.len() as u64;
         let vtk = self.case.output.vtk;
         let parcels_file = format!("parcels_{index:04}.vtu");
-        crate::drivers::dem::write_parcels(
+        output::parcels::write(
             &sim.dem,
             t,
             self.case.grid.dx,
@@ -176,7 +176,7 @@ impl Context<'_> {
         )?;
         if vtk {
             let fields_file = format!("fields_{index:04}.vti");
-            crate::drivers::gas::write_vti(&self.dir.join("vtk").join(&fields_file), &sim.gas)?;
+            output::vti::write_gas(&self.dir.join("vtk").join(&fields_file), &sim.gas)?;
             out.vtk.push((t, vec![parcels_file, fields_file]));
         }
         out.snapshots.push((t, profile, front));
@@ -384,7 +384,7 @@ fn outputs(case: &CmpPicCase, dir: &Path, start: &DriverState) -> Result<Outputs
         .then(|| {
             CsvWriter::create(
                 &dir.join("parcels.csv"),
-                &crate::drivers::dem::PARCELS_HEADER,
+                &output::parcels::HEADER,
             )
         })
         .transpose()?;
