@@ -5,6 +5,8 @@
 //! and the CMP-PIC layers (gas, parcels, coupling). [`case`] reads and validates case files,
 //! [`run`] runs them, [`output`] writes what they produce.
 
+#![warn(missing_docs)]
+
 pub mod case;
 pub mod coupling;
 pub mod drivers;
