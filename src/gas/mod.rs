@@ -6,6 +6,7 @@ pub mod exact_riemann;
 pub mod grid;
 pub mod initial;
 pub mod law;
+pub mod numerics;
 pub mod porosity;
 pub mod profile;
 pub mod recon;
@@ -22,10 +23,9 @@ pub use exact_riemann::ExactRiemann;
 pub use grid::Grid;
 pub use initial::{Initial, Slab, post_shock};
 pub use law::{ConservationLaw, Conserved, Euler, Primitive};
+pub use numerics::{Numerics, ReconstructionKind, RiemannKind, Scales};
 pub use porosity::Porosity;
 pub use profile::Profile;
-pub use solver::{
-    NonPhysical, Numerics, Outflow, ReconstructionKind, RiemannKind, Scales, Solver, Totals,
-};
+pub use solver::{NonPhysical, Outflow, Solver, Totals};
 pub use sources::Sources;
 pub use state::{Fields, PrimitiveFields};

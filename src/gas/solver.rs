@@ -10,6 +10,7 @@ use super::boundary::Boundaries;
 use super::eos::IdealGas;
 use super::grid::{GHOST, Grid};
 use super::law::{ConservationLaw, Euler, Primitive};
+pub use super::numerics::{Numerics, ReconstructionKind, RiemannKind, Scales};
 use super::porosity::Porosity;
 use super::recon::{FirstOrder, Reconstruction, Weno5, WenoZ};
 use super::riemann::{Hll, Hllc, RiemannSolver};
@@ -25,48 +26,6 @@ pub const MIN_CELLS: usize = 5;
 
 /// A face value below this fraction of the smaller adjacent cell value is not trusted.
 const POSITIVITY_FRACTION: f64 = 0.5;
-
-/// Which reconstruction the stepper uses.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ReconstructionKind {
-    /// WENO5, Jiang-Shu weights.
-    Weno5,
-    /// WENO5, WENO-Z weights.
-    WenoZ,
-    /// Piecewise constant (first order).
-    FirstOrder,
-}
-
-/// Which Riemann solver the stepper uses.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum RiemannKind {
-    /// HLL with Einfeldt's speeds.
-    Hll,
-    /// HLLC.
-    Hllc,
-}
-
-/// Numerical choices of a run.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Numerics {
-    /// Reconstruction of the primitive variables.
-    pub reconstruction: ReconstructionKind,
-    /// Face flux.
-    pub riemann: RiemannKind,
-    /// Courant number in (0, 1].
-    pub cfl: f64,
-}
-
-/// Reference values (ρ0, c0, P0) that make the WENO regulariser meaningful in SI units.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Scales {
-    /// Reference density (kg/m³).
-    pub rho: f64,
-    /// Reference speed (m/s).
-    pub velocity: f64,
-    /// Reference pressure (Pa).
-    pub p: f64,
-}
 
 /// A step produced a non-physical state: where and when, and the state found there.
 #[derive(Debug, Clone, PartialEq)]
@@ -738,12 +697,7 @@ impl<const D: usize> Solver<D> {
             }
         }
         let (blocks, block_len) = Self::blocks(&grid);
-        let regulariser = [
-            scales.rho * scales.rho,
-            scales.velocity * scales.velocity,
-            scales.p * scales.p,
-        ]
-        .map(|s| super::recon::weno5::EPS_JIANG_SHU * s);
+        let regulariser = scales.regulariser();
         let mut solver = Self {
             stage: state.clone(),
             spare: state.clone(),
