@@ -16,6 +16,7 @@ pub mod run;
 pub mod solver;
 pub mod sources;
 pub mod state;
+mod sweep;
 
 pub use boundary::{Boundaries, Boundary, InflowState};
 pub use eos::IdealGas;
