@@ -24,7 +24,7 @@ use super::solver::Outflow;
 use super::sources::Sources;
 use super::state::{Fields, PrimitiveFields};
 use rayon::prelude::*;
-use row::{Sides, edges, riemann_row};
+use row::Row;
 use std::ops::Range;
 use std::sync::Mutex;
 
@@ -146,7 +146,8 @@ fn block_rows<const D: usize>(
     }
 }
 
-/// Right-hand side of one block's rows, applied to `target` as `update` says.
+/// Right-hand side of one block's rows, applied to `target` as `update` says: per x-row, the
+/// x-flux divergence, each transverse one, then the nozzling and interphase sources.
 #[inline(always)]
 fn sweep_block<const D: usize, R: Reconstruction, S: RiemannSolver<D>>(
     ctx: &Ctx<'_, D>,
@@ -158,112 +159,20 @@ fn sweep_block<const D: usize, R: Reconstruction, S: RiemannSolver<D>>(
     let grid = ctx.grid;
     let (rows, x0, len) = block_rows(grid, block);
     let mut outflow = Outflow::default();
-    let face_area = |a: usize| -> f64 { (0..D).filter(|&k| k != a).map(|k| grid.dx[k]).product() };
     for r in rows {
-        let idx = grid.row_multi_index(r);
-        let start = grid.row_start(r) + x0;
-        // Along x the cells are contiguous: one reconstruction of the len + 2 cells around
-        // the row gives both sides of its len + 1 faces.
-        let (lo, hi) = (&mut scratch.lo, &mut scratch.hi);
-        edges::<D, R>(ctx, start - 1, 1, len + 2, lo, hi);
-        let sides = Sides {
-            left: hi,
-            left_at: 0,
-            right: lo,
-            right_at: 1,
+        let row = Row {
+            idx: grid.row_multi_index(r),
+            start: grid.row_start(r) + x0,
+            len,
+            x0,
+            block_start: block.start,
         };
-        riemann_row::<D, S>(ctx, start - 1, 1, 0, len + 1, sides, &mut scratch.faces);
-        if x0 == 0 {
-            outflow.add(&scratch.faces, 0..1, -face_area(0));
-        }
-        if x0 + len == grid.cells[0] {
-            outflow.add(&scratch.faces, len..len + 1, face_area(0));
-        }
-        let inv = 1.0 / grid.dx[0];
-        for (rhs, faces) in scratch.rhs.components_mut().zip(scratch.faces.components()) {
-            for (o, w) in rhs[..len].iter_mut().zip(faces[..len + 1].windows(2)) {
-                *o = -(w[1] - w[0]) * inv;
-            }
-        }
+        row::x_divergence::<D, R, S>(ctx, &row, scratch, &mut outflow);
         for a in 1..D {
-            let sa = grid.stride[a];
-            let mut slot = 0;
-            let mut width = 1;
-            for (i, n) in idx[1..a].iter().zip(&grid.cells[1..a]) {
-                slot += i * width;
-                width *= n;
-            }
-            let sweep_start = if a == D - 1 { block.start } else { 0 };
-            let carry = &mut scratch.carry[a - 1][slot];
-            let (lo, hi) = (&mut scratch.lo, &mut scratch.hi);
-            if idx[a] == sweep_start {
-                // the lower face of the sweep's first row: edges of the row below and this one
-                edges::<D, R>(ctx, start - sa, sa, len, lo, &mut carry.hi);
-                edges::<D, R>(ctx, start, sa, len, lo, hi);
-                let sides = Sides {
-                    left: &mut carry.hi,
-                    left_at: 0,
-                    right: lo,
-                    right_at: 0,
-                };
-                riemann_row::<D, S>(ctx, start - sa, sa, a, len, sides, &mut carry.flux);
-                std::mem::swap(&mut carry.hi, hi);
-            }
-            // the upper face: this row's upper edges (carried) and the next row's lower ones
-            edges::<D, R>(ctx, start + sa, sa, len, lo, hi);
-            let sides = Sides {
-                left: &mut carry.hi,
-                left_at: 0,
-                right: lo,
-                right_at: 0,
-            };
-            riemann_row::<D, S>(ctx, start, sa, a, len, sides, &mut scratch.upper);
-            std::mem::swap(&mut carry.hi, hi);
-            if idx[a] == 0 {
-                outflow.add(&carry.flux, 0..len, -face_area(a));
-            }
-            if idx[a] == grid.cells[a] - 1 {
-                outflow.add(&scratch.upper, 0..len, face_area(a));
-            }
-            let carry = &mut carry.flux;
-            let inv = 1.0 / grid.dx[a];
-            for ((rhs, up), lo) in scratch
-                .rhs
-                .components_mut()
-                .zip(scratch.upper.components())
-                .zip(carry.components())
-            {
-                for ((o, u), l) in rhs[..len].iter_mut().zip(&up[..len]).zip(&lo[..len]) {
-                    *o -= (u - l) * inv;
-                }
-            }
-            std::mem::swap(&mut scratch.upper, carry);
+            row::transverse_divergence::<D, R, S>(ctx, &row, a, scratch, &mut outflow);
         }
-        // Nozzling (SPEC §3.1): momentum p ∇ε with the same face values as the fluxes.
-        let p = &ctx.prim.p[start..][..len];
-        for k in 0..D {
-            let grad = &ctx.porosity.gradient[k][start..][..len];
-            for ((o, p), g) in scratch.rhs.momentum[k][..len].iter_mut().zip(p).zip(grad) {
-                *o += p * g;
-            }
-        }
-        if let Some(src) = ctx.sources {
-            for k in 0..D {
-                let grad = &ctx.porosity.gradient[k][start..][..len];
-                let up = &src.particle_velocity[k][start..][..len];
-                let sm = &src.momentum[k][start..][..len];
-                for (f, o) in scratch.rhs.momentum[k][..len].iter_mut().enumerate() {
-                    *o += sm[f];
-                }
-                for (f, o) in scratch.rhs.energy[..len].iter_mut().enumerate() {
-                    *o += p[f] * up[f] * grad[f];
-                }
-            }
-            let se = &src.energy[start..][..len];
-            for (o, s) in scratch.rhs.energy[..len].iter_mut().zip(se) {
-                *o += s;
-            }
-        }
+        row::add_sources(ctx, &row, &mut scratch.rhs);
+        let start = row.start;
         // SAFETY: row `r` of this block is written by this block only.
         let rows = unsafe { target.rows(start, len) };
         let inputs = ctx.base.components().zip(ctx.src.components());
