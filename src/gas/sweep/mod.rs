@@ -39,18 +39,26 @@ pub(super) enum Update {
 
 /// Per-worker buffers, reused across stages so the time loop does not allocate.
 struct Scratch<const D: usize> {
+    /// x-fluxes of a row's `len + 1` faces.
     faces: Fields<D>,
+    /// Transverse fluxes through a row's upper faces.
     upper: Fields<D>,
+    /// The row's right-hand side `L(U)`.
     rhs: Fields<D>,
+    /// Reconstructed left edges (`i−½⁺`) of the cells.
     lo: PrimitiveFields<D>,
+    /// Reconstructed right edges (`i+½⁻`) of the cells.
     hi: PrimitiveFields<D>,
+    /// Per transverse axis `a` (index `a − 1`), one carry per row position in the axes below.
     carry: Vec<Vec<Carry<D>>>,
 }
 
 /// What a transverse sweep carries from one row to the next along its axis: the flux through
 /// the row's lower face and the reconstructed upper-edge states of the row.
 struct Carry<const D: usize> {
+    /// Flux through the lower face of the next row.
     flux: Fields<D>,
+    /// Upper-edge states of the last row.
     hi: PrimitiveFields<D>,
 }
 
