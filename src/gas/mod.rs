@@ -6,6 +6,7 @@ pub mod exact_riemann;
 pub mod grid;
 pub mod initial;
 pub mod law;
+pub mod numerics;
 pub mod porosity;
 pub mod profile;
 pub mod recon;
@@ -15,6 +16,7 @@ pub mod rk;
 pub mod solver;
 pub mod sources;
 pub mod state;
+mod sweep;
 
 pub use boundary::{Boundaries, Boundary, InflowState};
 pub use eos::IdealGas;
@@ -22,11 +24,10 @@ pub use exact_riemann::ExactRiemann;
 pub use grid::Grid;
 pub use initial::{Initial, Slab, post_shock};
 pub use law::{ConservationLaw, Conserved, Euler, Primitive};
+pub use numerics::{Numerics, ReconstructionKind, RiemannKind, Scales};
 pub use porosity::Porosity;
 pub use profile::Profile;
 pub use reference::Reference;
-pub use solver::{
-    NonPhysical, Numerics, Outflow, ReconstructionKind, RiemannKind, Scales, Solver, Totals,
-};
+pub use solver::{MIN_CELLS, NonPhysical, Outflow, Solver, Totals};
 pub use sources::Sources;
 pub use state::{Fields, PrimitiveFields};
