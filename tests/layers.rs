@@ -73,7 +73,10 @@ fn dependencies() -> BTreeMap<&'static str, Vec<&'static str>> {
     FOLDERS
         .iter()
         .map(|&(folder, _)| {
-            let code: String = rust_files(&src().join(folder)).iter().map(|f| code(f)).collect();
+            let code: String = rust_files(&src().join(folder))
+                .iter()
+                .map(|f| code(f))
+                .collect();
             let uses = FOLDERS
                 .iter()
                 .map(|&(other, _)| other)

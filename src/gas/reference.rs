@@ -87,11 +87,13 @@ impl Reference {
     /// Position of the reflected shock at t, once the incident one has hit the wall.
     pub fn reflected_shock(&self, t: f64) -> Option<f64> {
         match (self, self.wall_time()) {
-            (Reference::Reflection { wall, reflected, .. }, Some(t_hit)) => {
-                (t > t_hit).then(|| wall + reflected.wave_speeds().0 * (t - t_hit))
-            }
+            (
+                Reference::Reflection {
+                    wall, reflected, ..
+                },
+                Some(t_hit),
+            ) => (t > t_hit).then(|| wall + reflected.wave_speeds().0 * (t - t_hit)),
             _ => None,
         }
     }
 }
-

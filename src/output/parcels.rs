@@ -10,8 +10,7 @@ use super::csv::CsvWriter;
 use super::vtu;
 
 /// Header of `parcels.csv`.
-pub const HEADER: [&str; 10] =
-    ["t", "id", "x", "y", "z", "vx", "vy", "vz", "d", "phi_local"];
+pub const HEADER: [&str; 10] = ["t", "id", "x", "y", "z", "vx", "vy", "vz", "d", "phi_local"];
 
 /// Writes every parcel by id at time `t` as `parcels.csv` rows and (when given) a `.vtu`
 /// file; returns the span-averaged profile (bins of `bin` m) and φ_local by id.

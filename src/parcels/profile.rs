@@ -1,8 +1,8 @@
 //! Span-averaged profiles along the column axis x: solid fraction and mean parcel velocity.
 
 use super::boundary::Domain;
-use super::voronoi;
 use super::store::{Parcels, contact_measure};
+use super::voronoi;
 
 /// Profiles in bins of equal width along x, parcels binned by centre (so Σ φ·bin
 /// measure is exactly the total solid measure: the profile conserves mass).

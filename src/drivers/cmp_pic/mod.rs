@@ -381,12 +381,7 @@ fn outputs(case: &CmpPicCase, dir: &Path, start: &DriverState) -> Result<Outputs
     let parcels = case
         .output
         .parcels
-        .then(|| {
-            CsvWriter::create(
-                &dir.join("parcels.csv"),
-                &output::parcels::HEADER,
-            )
-        })
+        .then(|| CsvWriter::create(&dir.join("parcels.csv"), &output::parcels::HEADER))
         .transpose()?;
     Ok(Outputs {
         profiles: CsvWriter::create(&dir.join("profiles.csv"), &PROFILE_HEADER)?,

@@ -4,7 +4,7 @@
 //! column's initial face, t̃ = t/t_sc and ũ_f = u_f/V_sc with V_sc from Eq 20 (with P5 of
 //! Eq 16 and Table 1's φ0) and t_sc = L/V_sc.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use crate::case::cmp_pic::CmpPicCase;
 use crate::error::Result;
@@ -76,177 +76,216 @@ pub fn write_all(
 ) -> Result<()> {
     let plots = dir.join("plots");
     crate::output::create_dir(&plots)?;
-    let s = Scales::of(case);
-    let name = &case.name;
-    // Combining tildes do not render in the charts' font: the labels spell the scales out.
-    let x_label = "(x − x_col)/d_p";
-    let t_label = "t/t_sc";
+    let figures = Figures {
+        case,
+        scales: Scales::of(case),
+        plots,
+    };
+    figures.theta(snapshots)?;
+    figures.gas_velocity(snapshots)?;
+    figures.front(snapshots)?;
+    figures.width(records)?;
+    figures.probes(records, probe_pressures)?;
+    figures.upstream(records)
+}
 
-    // Fig. 6a: θ(x̃) at every snapshot.
-    let theta = snapshots
-        .iter()
-        .map(|(t, profile, _)| {
-            let theta = |p: f64| (p - s.p0) / (s.p_r - s.p0);
-            profile_series(&s, s.time_label(*t), profile, &profile.p, theta)
-        })
-        .collect();
-    write_chart(
-        &plots.join("theta.png"),
-        Chart {
-            title: format!("{name}: scaled pressure"),
-            x_label: x_label.into(),
-            y_label: "θ = (P − P0)/(P_r − P0)".into(),
-            series: theta,
-            ..Default::default()
-        },
-        Vec::new(),
-    )?;
+// Combining tildes do not render in the charts' font: the labels spell the scales out.
+const X_LABEL: &str = "(x − x_col)/d_p";
+const T_LABEL: &str = "t/t_sc";
 
-    // Fig. 8a: ũ_f(x̃) in the column at every snapshot (upstream, the gas behind the
-    // incident shock is an order of magnitude faster).
-    let in_column = (0.0, case.column.length / s.d_p);
-    let u_f = snapshots
-        .iter()
-        .map(|(t, profile, _)| {
-            let mut series =
-                profile_series(&s, s.time_label(*t), profile, &profile.u_f, |u| u / s.v_sc);
-            series
-                .points
-                .retain(|p| (in_column.0..=in_column.1).contains(&p.0));
-            series
-        })
-        .collect();
-    write_chart(
-        &plots.join("u_f.png"),
-        Chart {
-            title: format!(
-                "{name}: gas velocity in the column (V_sc = {:.3} m/s)",
-                s.v_sc
-            ),
-            x_label: x_label.into(),
-            y_label: "ũ_f = u_f/V_sc".into(),
-            series: u_f,
-            x_range: Some(in_column),
-            ..Default::default()
-        },
-        Vec::new(),
-    )?;
+/// What every figure of a run needs.
+struct Figures<'a> {
+    case: &'a CmpPicCase,
+    scales: Scales,
+    plots: PathBuf,
+}
 
-    // Figs 4c-d: u_p(x̃) and φ(x̃) at the last snapshot, with its CF tail, centre and head.
-    if let Some((t, profile, front)) = snapshots.last() {
-        let markers = [
-            ("CF tail (95 %)", front.x_tail),
-            ("CF centre (50 %)", front.x_cf),
-            ("CF head (5 %)", front.x_head),
-        ];
-        for (file, field, y_label) in [
-            ("u_p_profile.png", &profile.u_p, "u_p (m/s)"),
-            ("phi_profile.png", &profile.phi, "φ (run's geometry)"),
-        ] {
-            let data = profile_series(&s, s.time_label(*t), profile, field, |v| v);
-            let (lo, hi) = finite_extent(data.points.iter().map(|p| p.1));
-            let lines = markers
-                .iter()
-                .filter(|(_, x)| x.is_finite())
-                .map(|&(label, x)| {
-                    let x = s.x(x);
-                    Series::new(label, vec![(x, lo), (x, hi)], Style::Dashed)
-                })
-                .collect();
-            write_chart(
-                &plots.join(file),
-                Chart {
-                    title: format!("{name}: compaction front at t = {:.2} ms", t * 1e3),
-                    x_label: x_label.into(),
-                    y_label: y_label.into(),
-                    series: vec![data],
-                    legend: Legend::LowerLeft,
-                    ..Default::default()
-                },
-                lines,
-            )?;
-        }
+impl Figures<'_> {
+    /// Fig. 6a: θ(x̃) at every snapshot.
+    fn theta(&self, snapshots: &[(f64, Profile, Front)]) -> Result<()> {
+        let (s, name, plots) = (&self.scales, &self.case.name, &self.plots);
+        let theta = snapshots
+            .iter()
+            .map(|(t, profile, _)| {
+                let theta = |p: f64| (p - s.p0) / (s.p_r - s.p0);
+                profile_series(s, s.time_label(*t), profile, &profile.p, theta)
+            })
+            .collect();
+        write_chart(
+            &plots.join("theta.png"),
+            Chart {
+                title: format!("{name}: scaled pressure"),
+                x_label: X_LABEL.into(),
+                y_label: "θ = (P − P0)/(P_r − P0)".into(),
+                series: theta,
+                ..Default::default()
+            },
+            Vec::new(),
+        )
     }
 
-    // Fig. 4e: w_CF/d_p(t̃).
-    let w_cf = records
-        .iter()
-        .map(|r| (r.t / s.t_sc, r.front.w_cf / s.d_p))
-        .collect();
-    write_chart(
-        &plots.join("w_cf.png"),
-        Chart {
-            title: format!("{name}: compaction-front width"),
-            x_label: t_label.into(),
-            y_label: "w_CF / d_p".into(),
-            series: vec![Series::new("w_CF = x_head − x_tail", w_cf, Style::Line)],
-            legend: Legend::UpperLeft,
-            ..Default::default()
-        },
-        Vec::new(),
-    )?;
+    /// Fig. 8a: ũ_f(x̃) in the column at every snapshot (upstream, the gas behind the
+    /// incident shock is an order of magnitude faster).
+    fn gas_velocity(&self, snapshots: &[(f64, Profile, Front)]) -> Result<()> {
+        let (s, name, plots) = (&self.scales, &self.case.name, &self.plots);
+        let in_column = (0.0, self.case.column.length / s.d_p);
+        let u_f = snapshots
+            .iter()
+            .map(|(t, profile, _)| {
+                let mut series =
+                    profile_series(s, s.time_label(*t), profile, &profile.u_f, |u| u / s.v_sc);
+                series
+                    .points
+                    .retain(|p| (in_column.0..=in_column.1).contains(&p.0));
+                series
+            })
+            .collect();
+        write_chart(
+            &plots.join("u_f.png"),
+            Chart {
+                title: format!(
+                    "{name}: gas velocity in the column (V_sc = {:.3} m/s)",
+                    s.v_sc
+                ),
+                x_label: X_LABEL.into(),
+                y_label: "ũ_f = u_f/V_sc".into(),
+                series: u_f,
+                x_range: Some(in_column),
+                ..Default::default()
+            },
+            Vec::new(),
+        )
+    }
 
-    // Fig. 10b: P(t) at the probes.
-    let probes = case
-        .output
-        .probes
-        .iter()
-        .enumerate()
-        .map(|(j, distance)| {
-            let points = records
-                .iter()
-                .zip(probe_pressures)
-                .filter_map(|(r, p)| Some((r.t * 1e3, p.get(j)? / BAR)))
-                .collect();
-            let mm = format_number((distance * 1e3 * 1e6).round() / 1e6);
-            Series::new(format!("{mm} mm from the face"), points, Style::Line)
-        })
-        .collect();
-    write_chart(
-        &plots.join("probes.png"),
-        Chart {
-            title: format!("{name}: pressure at the probes"),
-            x_label: "t (ms)".into(),
-            y_label: "P (bar)".into(),
-            series: probes,
-            legend: Legend::LowerRight,
-            ..Default::default()
-        },
-        Vec::new(),
-    )?;
+    /// Figs 4c-d: u_p(x̃) and φ(x̃) at the last snapshot, with its CF tail, centre and head.
+    fn front(&self, snapshots: &[(f64, Profile, Front)]) -> Result<()> {
+        let (s, name, plots) = (&self.scales, &self.case.name, &self.plots);
+        if let Some((t, profile, front)) = snapshots.last() {
+            let markers = [
+                ("CF tail (95 %)", front.x_tail),
+                ("CF centre (50 %)", front.x_cf),
+                ("CF head (5 %)", front.x_head),
+            ];
+            for (file, field, y_label) in [
+                ("u_p_profile.png", &profile.u_p, "u_p (m/s)"),
+                ("phi_profile.png", &profile.phi, "φ (run's geometry)"),
+            ] {
+                let data = profile_series(s, s.time_label(*t), profile, field, |v| v);
+                let (lo, hi) = finite_extent(data.points.iter().map(|p| p.1));
+                let lines = markers
+                    .iter()
+                    .filter(|(_, x)| x.is_finite())
+                    .map(|&(label, x)| {
+                        let x = s.x(x);
+                        Series::new(label, vec![(x, lo), (x, hi)], Style::Dashed)
+                    })
+                    .collect();
+                write_chart(
+                    &plots.join(file),
+                    Chart {
+                        title: format!("{name}: compaction front at t = {:.2} ms", t * 1e3),
+                        x_label: X_LABEL.into(),
+                        y_label: y_label.into(),
+                        series: vec![data],
+                        legend: Legend::LowerLeft,
+                        ..Default::default()
+                    },
+                    lines,
+                )?;
+            }
+        }
+        Ok(())
+    }
 
-    // Fig. 17a: P_upstream(t) against Table 1's P_r and Eq 16's P5.
-    let upstream: Vec<(f64, f64)> = records
-        .iter()
-        .map(|r| (r.t * 1e3, r.front.p_upstream / BAR))
-        .collect();
-    let (t_lo, t_hi) = finite_extent(upstream.iter().filter(|p| p.1.is_finite()).map(|p| p.0));
-    let level = |label: String, p: f64| {
-        Series::new(label, vec![(t_lo, p / BAR), (t_hi, p / BAR)], Style::Dashed)
-    };
-    let references = if case.shock.p_r_bar.is_some() {
-        vec![
-            level(format!("P_r (Table 1) = {:.2} bar", s.p_r / BAR), s.p_r),
-            level(format!("P5 (Eq 16) = {:.2} bar", s.p5 / BAR), s.p5),
-        ]
-    } else {
-        vec![level(
-            format!("P_r = P5 (Eq 16) = {:.2} bar", s.p5 / BAR),
-            s.p5,
-        )]
-    };
-    write_chart(
-        &plots.join("p_upstream.png"),
-        Chart {
-            title: format!("{name}: pressure at the upstream surface"),
-            x_label: "t (ms)".into(),
-            y_label: "P_upstream (bar)".into(),
-            series: vec![Series::new("P at x_US − Δx", upstream, Style::Line)],
-            legend: Legend::LowerRight,
-            ..Default::default()
-        },
-        references,
-    )
+    /// Fig. 4e: w_CF/d_p(t̃).
+    fn width(&self, records: &[Record]) -> Result<()> {
+        let (s, name, plots) = (&self.scales, &self.case.name, &self.plots);
+        let w_cf = records
+            .iter()
+            .map(|r| (r.t / s.t_sc, r.front.w_cf / s.d_p))
+            .collect();
+        write_chart(
+            &plots.join("w_cf.png"),
+            Chart {
+                title: format!("{name}: compaction-front width"),
+                x_label: T_LABEL.into(),
+                y_label: "w_CF / d_p".into(),
+                series: vec![Series::new("w_CF = x_head − x_tail", w_cf, Style::Line)],
+                legend: Legend::UpperLeft,
+                ..Default::default()
+            },
+            Vec::new(),
+        )
+    }
+
+    /// Fig. 10b: P(t) at the probes.
+    fn probes(&self, records: &[Record], probe_pressures: &[Vec<f64>]) -> Result<()> {
+        let (name, plots) = (&self.case.name, &self.plots);
+        let probes = self
+            .case
+            .output
+            .probes
+            .iter()
+            .enumerate()
+            .map(|(j, distance)| {
+                let points = records
+                    .iter()
+                    .zip(probe_pressures)
+                    .filter_map(|(r, p)| Some((r.t * 1e3, p.get(j)? / BAR)))
+                    .collect();
+                let mm = format_number((distance * 1e3 * 1e6).round() / 1e6);
+                Series::new(format!("{mm} mm from the face"), points, Style::Line)
+            })
+            .collect();
+        write_chart(
+            &plots.join("probes.png"),
+            Chart {
+                title: format!("{name}: pressure at the probes"),
+                x_label: "t (ms)".into(),
+                y_label: "P (bar)".into(),
+                series: probes,
+                legend: Legend::LowerRight,
+                ..Default::default()
+            },
+            Vec::new(),
+        )
+    }
+
+    /// Fig. 17a: P_upstream(t) against Table 1's P_r and Eq 16's P5.
+    fn upstream(&self, records: &[Record]) -> Result<()> {
+        let (s, name, plots) = (&self.scales, &self.case.name, &self.plots);
+        let upstream: Vec<(f64, f64)> = records
+            .iter()
+            .map(|r| (r.t * 1e3, r.front.p_upstream / BAR))
+            .collect();
+        let (t_lo, t_hi) = finite_extent(upstream.iter().filter(|p| p.1.is_finite()).map(|p| p.0));
+        let level = |label: String, p: f64| {
+            Series::new(label, vec![(t_lo, p / BAR), (t_hi, p / BAR)], Style::Dashed)
+        };
+        let references = if self.case.shock.p_r_bar.is_some() {
+            vec![
+                level(format!("P_r (Table 1) = {:.2} bar", s.p_r / BAR), s.p_r),
+                level(format!("P5 (Eq 16) = {:.2} bar", s.p5 / BAR), s.p5),
+            ]
+        } else {
+            vec![level(
+                format!("P_r = P5 (Eq 16) = {:.2} bar", s.p5 / BAR),
+                s.p5,
+            )]
+        };
+        write_chart(
+            &plots.join("p_upstream.png"),
+            Chart {
+                title: format!("{name}: pressure at the upstream surface"),
+                x_label: "t (ms)".into(),
+                y_label: "P_upstream (bar)".into(),
+                series: vec![Series::new("P at x_US − Δx", upstream, Style::Line)],
+                legend: Legend::LowerRight,
+                ..Default::default()
+            },
+            references,
+        )
+    }
 }
 
 /// Fig. 4a: the 2D parcels within ±15 mm of the CF centre at time `t`, coloured by their
