@@ -1,6 +1,6 @@
 //! The `shockbed` command line: parses arguments, calls the library, maps errors to exit codes.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
@@ -153,46 +153,7 @@ fn execute(command: Command) -> Result<(), Error> {
             restart,
             out,
             options,
-        } => {
-            let source = match (file, case, &restart) {
-                (_, _, Some(dir)) => {
-                    let path = dir.join("case.toml");
-                    if !path.is_file() {
-                        return Err(CaseError::Argument(format!(
-                            "--restart {}: no case.toml there (not the output folder of a run)",
-                            dir.display()
-                        ))
-                        .into());
-                    }
-                    Source::from_file(&path)?
-                }
-                (Some(f), _, _) => Source::from_file(&f)?,
-                (None, Some(name), _) => builtin::find(&name)?.source(),
-                (None, None, None) => builtin::find(builtin::DEFAULT_CASE)?.source(),
-            };
-            let case = case::load(&source, &options.set)?;
-            let out_dir = out.unwrap_or_else(|| PathBuf::from("out").join(case.name()));
-            let ctx = RunContext {
-                out_dir: out_dir.clone(),
-                quiet: options.quiet,
-                threads: options.threads()?,
-            };
-            shockbed::drivers::interrupt::install();
-            let report = match &restart {
-                Some(dir) => restart_case(&case, &ctx, dir)?,
-                None => run_case(&case, &ctx)?,
-            };
-            if !options.quiet {
-                eprintln!(
-                    "{}: {} steps in {:.3} s; outputs in {}",
-                    case.name(),
-                    report.steps,
-                    report.wall_seconds,
-                    out_dir.display()
-                );
-            }
-            Ok(())
-        }
+        } => run(file, case, restart, out, &options),
         Command::Cases => {
             let cases = builtin::all();
             let width = cases.iter().map(|c| c.name.len()).max().unwrap_or(0);
@@ -251,28 +212,79 @@ fn execute(command: Command) -> Result<(), Error> {
             over,
             out,
             options,
-        } => {
-            sweep::check_model(&model, &over)?;
-            let start = std::time::Instant::now();
-            let rows = sweep::infiltration_table1(&out, &options.set, options.threads()?)?;
-            if !options.quiet {
-                for r in &rows {
-                    let got = r.theta_plateau.map_or("-".into(), |t| format!("{t:.4}"));
-                    eprintln!(
-                        "{:14} theta_plateau {got:>7}  Eq 24 iso {:.4}",
-                        r.case, r.theta_plateau_iso
-                    );
-                }
-                eprintln!(
-                    "{} cases in {:.2} s; wrote {}",
-                    rows.len(),
-                    start.elapsed().as_secs_f64(),
-                    out.join("sweep.csv").display()
-                );
-            }
-            Ok(())
-        }
+        } => sweep_command(&model, &over, &out, &options),
     }
+}
+
+/// `shockbed run`: a case file, a built-in case, the default case, or a restart.
+fn run(
+    file: Option<PathBuf>,
+    case: Option<String>,
+    restart: Option<PathBuf>,
+    out: Option<PathBuf>,
+    options: &RunOptions,
+) -> Result<(), Error> {
+    let source = match (file, case, &restart) {
+        (_, _, Some(dir)) => {
+            let path = dir.join("case.toml");
+            if !path.is_file() {
+                return Err(CaseError::Argument(format!(
+                    "--restart {}: no case.toml there (not the output folder of a run)",
+                    dir.display()
+                ))
+                .into());
+            }
+            Source::from_file(&path)?
+        }
+        (Some(f), _, _) => Source::from_file(&f)?,
+        (None, Some(name), _) => builtin::find(&name)?.source(),
+        (None, None, None) => builtin::find(builtin::DEFAULT_CASE)?.source(),
+    };
+    let case = case::load(&source, &options.set)?;
+    let out_dir = out.unwrap_or_else(|| PathBuf::from("out").join(case.name()));
+    let ctx = RunContext {
+        out_dir: out_dir.clone(),
+        quiet: options.quiet,
+        threads: options.threads()?,
+    };
+    shockbed::drivers::interrupt::install();
+    let report = match &restart {
+        Some(dir) => restart_case(&case, &ctx, dir)?,
+        None => run_case(&case, &ctx)?,
+    };
+    if !options.quiet {
+        eprintln!(
+            "{}: {} steps in {:.3} s; outputs in {}",
+            case.name(),
+            report.steps,
+            report.wall_seconds,
+            out_dir.display()
+        );
+    }
+    Ok(())
+}
+
+/// `shockbed sweep`: a model over a set of cases, with a line per case.
+fn sweep_command(model: &str, over: &str, out: &Path, options: &RunOptions) -> Result<(), Error> {
+    sweep::check_model(model, over)?;
+    let start = std::time::Instant::now();
+    let rows = sweep::infiltration_table1(out, &options.set, options.threads()?)?;
+    if !options.quiet {
+        for r in &rows {
+            let got = r.theta_plateau.map_or("-".into(), |t| format!("{t:.4}"));
+            eprintln!(
+                "{:14} theta_plateau {got:>7}  Eq 24 iso {:.4}",
+                r.case, r.theta_plateau_iso
+            );
+        }
+        eprintln!(
+            "{} cases in {:.2} s; wrote {}",
+            rows.len(),
+            start.elapsed().as_secs_f64(),
+            out.join("sweep.csv").display()
+        );
+    }
+    Ok(())
 }
 
 fn theory_rows(
