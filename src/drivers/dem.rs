@@ -23,7 +23,7 @@ use crate::parcels::contact::ContactLaw;
 use crate::parcels::packing::{PackingError, PackingSpec, pack};
 use crate::parcels::setup;
 use crate::parcels::store::{MassModel, Parcels};
-use crate::parcels::verlet::{Instability, NoExternal, Simulation, smallest_contact_time};
+use crate::parcels::verlet::{NoExternal, Simulation, smallest_contact_time};
 
 /// Steps between progress updates (and the longest uninterrupted `advance`).
 const BLOCK: u64 = 1000;
@@ -108,7 +108,7 @@ fn prepare<const D: usize>(case: &DemCase) -> Result<Prepared<D>> {
                         e.to_string(),
                     ),
                 }),
-                PackingError::Unstable(instability) => unstable(instability),
+                PackingError::Unstable(instability) => instability.into(),
             })?;
             let seconds = start.elapsed().as_secs_f64();
             let mut parcels = packing.parcels;
@@ -136,21 +136,6 @@ fn prepare<const D: usize>(case: &DemCase) -> Result<Prepared<D>> {
             domain: Domain::with_walls(extent(case), periodic(case)),
             packing: None,
         }),
-    }
-}
-
-/// The run error of an unstable DEM step: where and when.
-pub(crate) fn unstable(instability: Instability) -> Error {
-    let location = instability
-        .location
-        .iter()
-        .map(|x| format!("{x:.6e}"))
-        .collect::<Vec<_>>()
-        .join(", ");
-    Error::Unstable {
-        t: instability.time,
-        location: format!("near x = ({location}) m"),
-        detail: instability.detail,
     }
 }
 

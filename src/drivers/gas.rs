@@ -14,7 +14,7 @@ use crate::drivers::{RunContext, RunReport};
 use super::run_loop::{
     self, Control, Cursor, End, Finish, History, LANDING, Model, Schedule, Targets,
 };
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::gas::boundary::{Boundaries, Boundary, InflowState};
 use crate::gas::eos::IdealGas;
 use crate::gas::exact_riemann::ExactRiemann;
@@ -24,7 +24,7 @@ use crate::gas::law::Primitive;
 use crate::gas::porosity::Porosity;
 use crate::gas::profile::Profile;
 use crate::gas::reference::Reference;
-use crate::gas::solver::{NonPhysical, Numerics, ReconstructionKind, RiemannKind, Scales, Solver};
+use crate::gas::solver::{Numerics, ReconstructionKind, RiemannKind, Scales, Solver};
 use crate::output::csv::CsvWriter;
 use crate::output::plot::{self, Chart, Series, Style};
 use crate::output::progress::Progress;
@@ -137,8 +137,32 @@ pub fn setup<const D: usize>(case: &GasCase) -> Result<Setup<D>> {
         low: std::array::from_fn(|k| face(k, b.axis(k).0, x_lo)),
         high: std::array::from_fn(|k| face(k, b.axis(k).1, x_hi)),
     };
+    let porosity = porosity(case, &grid, &boundaries);
+    let numerics = numerics(
+        case.numerics.reconstruction,
+        case.numerics.riemann,
+        case.numerics.cfl,
+    );
+    let dx = grid.dx[0];
+    let scales = scales(&init, &gas);
+    let solver = Solver::new(grid, gas, numerics, boundaries, porosity, scales, |x| {
+        init.cell_average(x[0] - 0.5 * dx, x[0] + 0.5 * dx)
+            .primitive()
+    })?;
+    let reference = (case.porosity.profile == PorosityProfile::Uniform)
+        .then(|| reference(case, init, shock, &gas, x_hi))
+        .flatten();
+    Ok(Setup { solver, reference })
+}
+
+/// The porosity field of `[porosity]`.
+fn porosity<const D: usize>(
+    case: &GasCase,
+    grid: &Grid<D>,
+    boundaries: &Boundaries<D>,
+) -> Porosity<D> {
     let p = &case.porosity;
-    let porosity = Porosity::new(&grid, &boundaries, |x| match p.profile {
+    Porosity::new(grid, boundaries, |x| match p.profile {
         PorosityProfile::Uniform => p.value,
         PorosityProfile::Step => {
             if x[0] < p.position {
@@ -150,8 +174,12 @@ pub fn setup<const D: usize>(case: &GasCase) -> Result<Setup<D>> {
         PorosityProfile::Smooth => {
             p.left + (p.right - p.left) * 0.5 * (1.0 + ((x[0] - p.position) / p.width).tanh())
         }
-    });
-    let states: Vec<Slab> = match init {
+    })
+}
+
+/// The reconstruction's scales: the densest and the highest-pressure initial state.
+fn scales(init: &Initial, gas: &IdealGas) -> Scales {
+    let states: Vec<Slab> = match *init {
         Initial::Riemann { left, right, .. } => vec![left, right],
         Initial::DensityWave {
             mean, amplitude, ..
@@ -163,25 +191,24 @@ pub fn setup<const D: usize>(case: &GasCase) -> Result<Setup<D>> {
     };
     let rho_ref = states.iter().map(|s| s.rho).fold(0.0, f64::max);
     let p_ref = states.iter().map(|s| s.p).fold(0.0, f64::max);
-    let scales = Scales {
+    Scales {
         rho: rho_ref,
         velocity: gas.sound_speed(rho_ref, p_ref),
         p: p_ref,
-    };
-    let numerics = numerics(
-        case.numerics.reconstruction,
-        case.numerics.riemann,
-        case.numerics.cfl,
-    );
-    let dx = grid.dx[0];
-    let solver = Solver::new(grid, gas, numerics, boundaries, porosity, scales, |x| {
-        init.cell_average(x[0] - 0.5 * dx, x[0] + 0.5 * dx)
-            .primitive()
-    })
-    .map_err(|e| unstable(&e))?;
-    let uniform = p.profile == PorosityProfile::Uniform;
-    let reference = match (init, shock) {
-        _ if !uniform => None,
+    }
+}
+
+/// The exact solution a uniform-porosity case is compared with, if it has one: a Riemann
+/// problem, a shock reflecting from the wall at `wall`, a periodic density wave.
+fn reference(
+    case: &GasCase,
+    init: Initial,
+    shock: Option<(Slab, Slab)>,
+    gas: &IdealGas,
+    wall: f64,
+) -> Option<Reference> {
+    let b = &case.boundary;
+    match (init, shock) {
         (Initial::Riemann { .. }, Some((behind, ahead)))
             if b.x_high == BoundaryKind::Reflective =>
         {
@@ -195,7 +222,7 @@ pub fn setup<const D: usize>(case: &GasCase) -> Result<Setup<D>> {
                 ahead,
                 speed: case.initial.mach * gas.sound_speed(ahead.rho, ahead.p),
                 position: case.initial.position,
-                wall: x_hi,
+                wall,
                 reflected: ExactRiemann::new(behind.primitive(), mirror, gas.gamma),
             })
         }
@@ -214,8 +241,7 @@ pub fn setup<const D: usize>(case: &GasCase) -> Result<Setup<D>> {
             Some(Reference::Wave(wave))
         }
         _ => None,
-    };
-    Ok(Setup { solver, reference })
+    }
 }
 
 /// The solver's numerics from the case-file names.
@@ -231,18 +257,6 @@ pub fn numerics(reconstruction: ReconstructionName, riemann: RiemannName, cfl: f
             RiemannName::Hllc => RiemannKind::Hllc,
         },
         cfl,
-    }
-}
-
-/// The run error of a non-physical gas state: where and when.
-pub(crate) fn unstable(e: &NonPhysical) -> Error {
-    Error::Unstable {
-        t: e.t,
-        location: format!("cell {:?} (x = {:?} m)", e.cell, e.position),
-        detail: format!(
-            "rho = {:e} kg/m3, u = {:?} m/s, p = {:e} Pa",
-            e.rho, e.u, e.p
-        ),
     }
 }
 

@@ -437,7 +437,7 @@ pub fn read<const D: usize>(
         setup::periodic(case),
         coupling,
     )
-    .map_err(|e| setup::unstable(&e))?;
+    .map_err(Error::from)?;
     Ok((sim, state))
 }
 

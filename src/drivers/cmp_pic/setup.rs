@@ -13,7 +13,7 @@ use crate::parcels::verlet::smallest_contact_time;
 use crate::parcels::{ContactLaw, Domain, NoExternal, Parcels, Simulation};
 
 use crate::coupling::drag::DragKind;
-use crate::coupling::stepper::{CoupledSimulation, CouplingOptions, PorosityMap, StepError};
+use crate::coupling::stepper::{CoupledSimulation, CouplingOptions, PorosityMap};
 
 /// The ideal gas of a case.
 pub fn ideal_gas(case: &CmpPicCase) -> IdealGas {
@@ -197,7 +197,7 @@ pub fn gas_solver<const D: usize>(case: &CmpPicCase) -> Result<Solver<D>> {
             .primitive()
         }
     })
-    .map_err(|e| crate::drivers::gas::unstable(&e))
+    .map_err(Error::from)
 }
 
 /// The coupling options of a case.
@@ -248,8 +248,7 @@ fn quench<const D: usize>(dem: &mut Simulation<D>) -> Result<f64> {
     }
     let mut energy = start;
     for _ in 0..QUENCH_LIMIT {
-        dem.advance(QUENCH_INTERVAL, &mut NoExternal)
-            .map_err(|e| unstable(&StepError::Parcels(e)))?;
+        dem.advance(QUENCH_INTERVAL, &mut NoExternal)?;
         for v in dem.parcels.velocity.iter_mut() {
             *v = [0.0; D];
         }
@@ -276,15 +275,6 @@ pub fn simulation<const D: usize>(case: &CmpPicCase) -> Result<(CoupledSimulatio
         Arrangement::Lattice => 0.0,
     };
     let gas = gas_solver::<D>(case)?;
-    let sim = CoupledSimulation::new(gas, dem, options(case, dem_dt), periodic(case))
-        .map_err(|e| unstable(&e))?;
+    let sim = CoupledSimulation::new(gas, dem, options(case, dem_dt), periodic(case))?;
     Ok((sim, residual))
-}
-
-/// The run error of a failed coupled step: where and when.
-pub fn unstable(e: &StepError) -> Error {
-    match e {
-        StepError::Gas(g) => crate::drivers::gas::unstable(g),
-        StepError::Parcels(p) => crate::drivers::dem::unstable(p.clone()),
-    }
 }
