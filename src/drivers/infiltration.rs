@@ -383,7 +383,18 @@ fn write_plots(
         }
     }
     plot::write_png(&dir.join("theta_profiles.png"), &theta)?;
+    write_velocity_plot(&dir, case, problem, snapshots)?;
+    write_plateau_plot(&dir, case, problem, plateau_history)
+}
 
+/// Fig. 8c/d: the gas velocity u_f/V_sc against x/d_p at every output time.
+fn write_velocity_plot(
+    dir: &std::path::Path,
+    case: &InfiltrationCase,
+    problem: &Problem,
+    snapshots: &[Snapshot],
+) -> Result<()> {
+    let n = problem.intervals;
     let c = &case.column;
     let p5 = theory::reflected_pressure(case.shock.mach, case.gas.gamma, case.gas.p0);
     let v_sc = theory::velocity_scale(p5, case.gas.p0, c.length, case.gas.mu, c.phi0, c.d_p);
@@ -402,8 +413,17 @@ fn write_plots(
             Style::Line,
         ));
     }
-    plot::write_png(&dir.join("gas_velocity.png"), &velocity)?;
+    plot::write_png(&dir.join("gas_velocity.png"), &velocity)
+}
 
+/// θ_plateau(t) at the front tail against Eq 24, with the end of the valid window.
+fn write_plateau_plot(
+    dir: &std::path::Path,
+    case: &InfiltrationCase,
+    problem: &Problem,
+    plateau_history: &[(f64, f64)],
+) -> Result<()> {
+    let c = &case.column;
     if !c.rigid && !plateau_history.is_empty() {
         let eq24 = theory::plateau_isothermal(c.phi0, c.phi_comp, case.gas.p0, problem.p_r);
         let (t0, t1) = (plateau_history[0].0 * 1e3, case.time.t_end * 1e3);
