@@ -2,11 +2,13 @@
 //! with stored tolerances; bad gas input refused with exit code 2; an unstable run stopped.
 
 mod common;
+mod gas_common;
 
 use std::path::Path;
 use std::process::Command;
 
 use common::{builtin_case, temp_dir};
+use gas_common::RIEMANN_L1_BOUNDS;
 use serde_json::Value;
 use shockbed::case::{self, Source};
 use shockbed::drivers::{RunContext, run_case};
@@ -62,39 +64,39 @@ fn check_l1(name: &str, bound: [f64; 3]) -> Value {
     s
 }
 
-// L1 bounds: the measured value × ~1.15, or the issue's bound where it names one.
+// L1 bounds: gas_common::RIEMANN_L1_BOUNDS, shared with the solver tests.
 #[test]
 fn sod() {
     // measured 1.343e-3, 2.577e-3, 9.48e-4; issue: ρ ≤ 2.5e-3 (PyClaw WENO5 1.4e-3)
-    check_l1("validation/sod", [1.55e-3, 2.95e-3, 1.09e-3]);
+    check_l1("validation/sod", RIEMANN_L1_BOUNDS[0]);
 }
 
 #[test]
 fn toro_1() {
-    check_l1("validation/toro-1", [1.81e-3, 3.76e-3, 1.15e-3]);
+    check_l1("validation/toro-1", RIEMANN_L1_BOUNDS[1]);
 }
 
 #[test]
 fn toro_2_stays_positive() {
-    let s = check_l1("validation/toro-2", [2.32e-3, 1.59e-2, 1.0e-3]);
+    let s = check_l1("validation/toro-2", RIEMANN_L1_BOUNDS[2]);
     assert!(num(&s, "min_rho") > 0.0 && num(&s, "min_p") > 0.0);
 }
 
 #[test]
 fn toro_3_stays_positive() {
     // issue: ρ ≤ 0.06, p ≤ 4 (measured 3.25e-2, 9.77e-2, 1.95)
-    let s = check_l1("validation/toro-3", [0.06, 0.113, 4.0]);
+    let s = check_l1("validation/toro-3", RIEMANN_L1_BOUNDS[3]);
     assert!(num(&s, "min_rho") > 0.0 && num(&s, "min_p") > 0.0);
 }
 
 #[test]
 fn toro_4() {
-    check_l1("validation/toro-4", [0.141, 3.62e-2, 5.39]);
+    check_l1("validation/toro-4", RIEMANN_L1_BOUNDS[4]);
 }
 
 #[test]
 fn toro_5() {
-    check_l1("validation/toro-5", [3.37e-2, 0.162, 3.76]);
+    check_l1("validation/toro-5", RIEMANN_L1_BOUNDS[5]);
 }
 
 /// The reflected state equals Eq 16 (pressure) and Eq 26 (temperature).

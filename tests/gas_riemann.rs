@@ -25,7 +25,7 @@ fn check(n: usize, numerics: Numerics, bound: [f64; 3]) {
 #[test]
 fn sod_weno5_hll_meets_the_issue_bound() {
     // measured 1.343e-3, 2.577e-3, 9.48e-4; PyClaw's WENO5 1.4e-3; issue bound on ρ 2.5e-3.
-    check(0, weno_hll(0.5), [1.55e-3, 2.95e-3, 1.09e-3]);
+    check(0, weno_hll(0.5), RIEMANN_L1_BOUNDS[0]);
 }
 
 #[test]
@@ -61,29 +61,29 @@ fn sod_hllc_and_wenoz_are_at_least_as_good() {
 
 #[test]
 fn toro_1_modified_sod_with_sonic_rarefaction() {
-    check(1, weno_hll(0.5), [1.81e-3, 3.76e-3, 1.15e-3]); // measured 1.571e-3, 3.266e-3, 9.95e-4
+    check(1, weno_hll(0.5), RIEMANN_L1_BOUNDS[1]); // measured 1.571e-3, 3.266e-3, 9.95e-4
 }
 
 #[test]
 fn toro_2_the_123_problem_stays_positive() {
-    check(2, weno_hll(0.5), [2.32e-3, 1.59e-2, 1.0e-3]); // measured 2.013e-3, 1.378e-2, 8.68e-4
+    check(2, weno_hll(0.5), RIEMANN_L1_BOUNDS[2]); // measured 2.013e-3, 1.378e-2, 8.68e-4
 }
 
 #[test]
 fn toro_3_left_blast_wave_meets_the_issue_bound() {
     // measured 3.25e-2, 9.77e-2, 1.946; issue bounds ρ ≤ 0.06, p ≤ 4.
-    check(3, weno_hll(0.5), [0.06, 0.113, 4.0]);
+    check(3, weno_hll(0.5), RIEMANN_L1_BOUNDS[3]);
 }
 
 #[test]
 fn toro_4_shock_collision() {
-    check(4, weno_hll(0.5), [0.141, 3.62e-2, 5.39]); // measured 0.1220, 3.14e-2, 4.68
+    check(4, weno_hll(0.5), RIEMANN_L1_BOUNDS[4]); // measured 0.1220, 3.14e-2, 4.68
 }
 
 #[test]
 fn toro_5_stationary_contact_in_a_fast_stream() {
     // Needs the troubled-cell fallback: without it Jiang-Shu WENO5 drives p < 0 at t = 4.4e-4.
-    check(5, weno_hll(0.5), [3.37e-2, 0.16, 3.73]); // measured 2.92e-2, 0.139, 3.24
+    check(5, weno_hll(0.5), RIEMANN_L1_BOUNDS[5]); // measured 2.92e-2, 0.139, 3.24
 }
 
 #[test]

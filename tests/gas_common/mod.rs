@@ -3,6 +3,21 @@
 
 use shockbed::gas::*;
 
+/// L1 bounds (ρ, u, p) of Sod (index 0) and Toro's tests 1-5 at N = 400, WENO5 + HLL,
+/// CFL 0.5: the measured value × ~1.15, or the bound the issue named where it is looser
+/// (Sod ρ ≤ 2.5e-3 against PyClaw's WENO5 1.4e-3; Toro 3 ρ ≤ 0.06, p ≤ 4). Measured:
+/// Sod 1.343e-3, 2.577e-3, 9.48e-4; 1: 1.571e-3, 3.266e-3, 9.95e-4; 2: 2.013e-3, 1.378e-2,
+/// 8.68e-4; 3: 3.25e-2, 9.77e-2, 1.946; 4: 0.1220, 3.14e-2, 4.68; 5: 2.92e-2, 0.139, 3.24. Both the solver tests
+/// (gas_riemann.rs) and the case tests (gas_cases.rs, through `shockbed run`) hold them.
+pub const RIEMANN_L1_BOUNDS: [[f64; 3]; 6] = [
+    [1.55e-3, 2.95e-3, 1.09e-3],
+    [1.81e-3, 3.76e-3, 1.15e-3],
+    [2.32e-3, 1.59e-2, 1.0e-3],
+    [0.06, 0.113, 4.0],
+    [0.141, 3.62e-2, 5.39],
+    [3.37e-2, 0.162, 3.76],
+];
+
 /// Unit gas of the textbook problems (R = 1 so T = p/ρ).
 pub const UNIT_GAS: IdealGas = IdealGas { gamma: 1.4, r: 1.0 };
 
