@@ -17,14 +17,19 @@ pub enum Error {
     /// A file could not be read or written (exit code 1).
     #[error("{}: {source}", path.display())]
     Io {
+        /// The file or folder concerned.
         path: PathBuf,
+        /// The underlying I/O error.
         source: std::io::Error,
     },
     /// The solution went non-physical: where and when (exit code 1).
     #[error("run went unstable at t = {t:.6e} s, {location}: {detail}")]
     Unstable {
+        /// Simulated time t at which it failed (s).
         t: f64,
+        /// Where, in words: cell, node, position or solve.
         location: String,
+        /// What: the offending state or reason, in words.
         detail: String,
     },
     /// Writing an output (plot, CSV, JSON) failed for a reason other than I/O (exit code 1).
@@ -33,13 +38,21 @@ pub enum Error {
     /// A checkpoint file exists but cannot be used: corrupt, truncated, or of another
     /// version (exit code 1).
     #[error("{}: not a usable checkpoint: {message}", path.display())]
-    Checkpoint { path: PathBuf, message: String },
+    Checkpoint {
+        /// The checkpoint file.
+        path: PathBuf,
+        /// Why it cannot be used.
+        message: String,
+    },
     /// The run was stopped by Ctrl-C after writing its outputs, and a checkpoint where
     /// the model keeps one (exit code 130).
     #[error("interrupted at t = {t:.6e} s; outputs written to {}{}", dir.display(), resume(checkpoint, dir))]
     Interrupted {
+        /// Simulated time t at the stop (s).
         t: f64,
+        /// The checkpoint written at the stop, where the model keeps one.
         checkpoint: Option<PathBuf>,
+        /// The output folder.
         dir: PathBuf,
     },
 }

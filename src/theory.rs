@@ -1,4 +1,5 @@
-//! SPEC §1: the closed-form relations of the paper (Eqs 13-16, 20, 21, 23-26), pure functions.
+//! docs/physics.md §1: the closed-form relations of the paper (Eqs 13-16, 20, 21, 23-26),
+//! pure functions.
 
 use serde::Serialize;
 
@@ -69,7 +70,8 @@ const EQ21_2D: (f64, f64) = (0.0931, 0.2146);
 /// Eq. 21 anchor points: the matching 3D porosities.
 const EQ21_3D: (f64, f64) = (0.2595, 0.4760);
 
-/// The default knee of the Eq. 21 map: the 2D porosity where Eq. 21 gives ε3D = 0.8 (SPEC §1).
+/// The default knee of the Eq. 21 map: the 2D porosity where Eq. 21 gives ε3D = 0.8
+/// (docs/physics.md §1).
 pub const DEFAULT_KNEE_2D: f64 = 0.39643;
 
 /// Eq. 21 as printed (affine, unbounded).
@@ -82,8 +84,8 @@ fn eq21_affine_inverse(porosity_3d: f64) -> f64 {
     EQ21_2D.0 + (porosity_3d - EQ21_3D.0) / (EQ21_3D.1 - EQ21_3D.0) * (EQ21_2D.1 - EQ21_2D.0)
 }
 
-/// Eq. 21 with the knee of SPEC §1: affine up to `knee`, then a straight line to (1, 1).
-/// The input is clamped to [0, 1]; the map is monotone and continuous.
+/// Eq. 21 with the knee of docs/physics.md §1: affine up to `knee`, then a straight line to
+/// (1, 1). The input is clamped to [0, 1]; the map is monotone and continuous.
 pub fn porosity_3d_from_2d(porosity_2d: f64, knee: f64) -> f64 {
     let e = porosity_2d.clamp(0.0, 1.0);
     if e <= knee {
@@ -113,12 +115,19 @@ pub fn area_fraction_2d(phi_3d: f64, knee: f64) -> f64 {
 /// The constants of the paper's cases (`data/constants.csv`), SI units.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct PaperConstants {
+    /// Ambient gas pressure P0 (Pa).
     pub p0: f64,
+    /// Ambient gas temperature T0 (K).
     pub t0: f64,
+    /// Ratio of specific heats γ of the gas (-).
     pub gamma: f64,
+    /// Gas dynamic viscosity μ (Pa·s).
     pub mu: f64,
+    /// Real particle diameter d_p (m), in Eqs. 13 and 20.
     pub d_p: f64,
+    /// Particle material density ρ_p (kg/m³).
     pub rho_p: f64,
+    /// Granular column length L (m), in Eq. 20.
     pub length: f64,
 }
 
@@ -139,10 +148,15 @@ impl Default for PaperConstants {
 /// One row of the paper's Table 1 (`data/table1.csv`).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Table1Row {
+    /// Case name, e.g. `C-1.56-0.5`.
     pub case: String,
+    /// Incident shock Mach number M_s (-).
     pub mach: f64,
+    /// Measured face pressure P_r (bar).
     pub p_r_bar: f64,
+    /// Initial solid volume fraction φ0 (-, 3D-equivalent).
     pub phi0: f64,
+    /// Compacted solid volume fraction φc (-, 3D-equivalent).
     pub phi_comp: f64,
     /// Initial permeability as printed, in 1e-12 m².
     pub k0_printed: f64,
@@ -184,41 +198,61 @@ pub fn table1_case(name: &str) -> Option<Table1Row> {
 /// What the theory needs to know about one case.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TheoryInputs {
+    /// Incident shock Mach number M_s (-).
     pub mach: f64,
     /// Measured face pressure P_r (Pa); Eq. 16's P5 where the case gives none.
     pub p_r: f64,
+    /// Initial solid volume fraction φ0 (-).
     pub phi0: f64,
+    /// Compacted solid volume fraction φc (-).
     pub phi_comp: f64,
+    /// Gas and particle constants (SI).
     pub constants: PaperConstants,
 }
 
-/// Every closed-form quantity of SPEC §1 for one case, SI units unless the name says otherwise.
+/// Every closed-form quantity of docs/physics.md §1 for one case, SI units unless the name
+/// says otherwise.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct TheoryRow {
+    /// Case name.
     pub case: String,
+    /// Incident shock Mach number M_s (-).
     #[serde(rename = "Ms")]
     pub mach: f64,
+    /// Face pressure P_r used for Eqs. 14-15 and 23-25 (bar).
     #[serde(rename = "P_r_bar")]
     pub p_r_bar: f64,
+    /// Initial solid volume fraction φ0 (-).
     pub phi0: f64,
+    /// Compacted solid volume fraction φc (-).
     pub phi_comp: f64,
+    /// Wall-reflected pressure P5 (bar), Eq. 16.
     #[serde(rename = "P5_bar")]
     pub p5_bar: f64,
+    /// Wall-reflected temperature T_r (K), Eq. 26.
     #[serde(rename = "T_r_K")]
     pub t_r: f64,
+    /// Initial permeability k0 at ε0 = 1 − φ0 (m²), Eq. 13.
     #[serde(rename = "k0_m2")]
     pub k0: f64,
+    /// Compacted-bed velocity u_comp (m/s), Eq. 14.
     pub u_comp: f64,
+    /// Compaction-front speed V_CF in the lab frame (m/s), Eq. 15.
     #[serde(rename = "V_CF")]
     pub v_cf: f64,
+    /// Velocity scale V_sc from P5 (m/s), Eq. 20.
     #[serde(rename = "V_sc")]
     pub v_sc: f64,
+    /// Time scale t_sc = L / V_sc (s), Eq. 20.
     pub t_sc: f64,
+    /// Scaled plateau pressure θ behind the front, isothermal (-), Eqs. 23-24.
     pub theta_plateau_iso: f64,
+    /// Scaled plateau pressure θ behind the front, non-isothermal (-), Eqs. 24-25.
     pub theta_plateau_noniso: f64,
-    /// Eq. 21 inverse: the 2D area fractions of φ0 and φc (not in the CSV).
+    /// Eq. 21 inverse: the 2D area fraction of φ0 (not in the CSV).
     #[serde(skip)]
     pub phi0_2d: f64,
+    /// Eq. 21 inverse: the 2D area fraction of φc (not in the CSV).
     #[serde(skip)]
     pub phi_comp_2d: f64,
 }
@@ -226,7 +260,8 @@ pub struct TheoryRow {
 /// The CSV header of [`TheoryRow`], the order of its serialised fields.
 pub const THEORY_CSV_HEADER: &str = "case,Ms,P_r_bar,phi0,phi_comp,P5_bar,T_r_K,k0_m2,u_comp,V_CF,V_sc,t_sc,theta_plateau_iso,theta_plateau_noniso";
 
-/// Evaluates SPEC §1 for one case: u_comp, V_CF and θ from the given P_r; V_sc from P5 (Eq. 20).
+/// Evaluates docs/physics.md §1 for one case: u_comp, V_CF and θ from the given P_r; V_sc
+/// from P5 (Eq. 20).
 pub fn evaluate(case: &str, inputs: &TheoryInputs) -> TheoryRow {
     let c = &inputs.constants;
     let p5 = reflected_pressure(inputs.mach, c.gamma, c.p0);

@@ -9,15 +9,26 @@ use super::law::Primitive;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Reference {
     /// A Riemann problem with its discontinuity at `position` at t = 0.
-    Riemann { exact: ExactRiemann, position: f64 },
+    Riemann {
+        /// The exact solution of the left and right states.
+        exact: ExactRiemann,
+        /// Position of the initial discontinuity (m).
+        position: f64,
+    },
     /// A shock from `position` towards a wall at `wall`, and its reflection (`reflected` is the
     /// Riemann problem of the post-shock gas against its mirror image).
     Reflection {
+        /// Post-shock state, from Rankine-Hugoniot.
         behind: Slab,
+        /// Gas at rest ahead of the shock.
         ahead: Slab,
+        /// Incident shock speed M_s c0 in the lab frame, towards the wall (m/s).
         speed: f64,
+        /// Shock position at t = 0 (m).
         position: f64,
+        /// Position of the reflecting wall (m).
         wall: f64,
+        /// Post-shock gas against its mirror image; its star state is Eqs. 16 and 26.
         reflected: ExactRiemann,
     },
     /// A density wave advected with the uniform velocity.
@@ -87,11 +98,13 @@ impl Reference {
     /// Position of the reflected shock at t, once the incident one has hit the wall.
     pub fn reflected_shock(&self, t: f64) -> Option<f64> {
         match (self, self.wall_time()) {
-            (Reference::Reflection { wall, reflected, .. }, Some(t_hit)) => {
-                (t > t_hit).then(|| wall + reflected.wave_speeds().0 * (t - t_hit))
-            }
+            (
+                Reference::Reflection {
+                    wall, reflected, ..
+                },
+                Some(t_hit),
+            ) => (t > t_hit).then(|| wall + reflected.wave_speeds().0 * (t - t_hit)),
             _ => None,
         }
     }
 }
-

@@ -14,7 +14,9 @@ use super::Problem;
 /// at its end (implicit scheme).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum FaceTime {
+    /// At `t_old`, the start of the step (explicit scheme).
     Old,
+    /// At `t_new`, the end of the step (implicit scheme).
     New,
 }
 

@@ -1,9 +1,9 @@
-//! Diagnostics of the infiltration model (SPEC §2): gas velocity, the plateau behind the front,
-//! and the window in which the front is still inside the column.
+//! Diagnostics of the infiltration model (docs/physics.md §2): gas velocity, the plateau
+//! behind the front, and the window in which the front is still inside the column.
 
 use super::Problem;
 
-/// Distance from the downstream end at which the valid window closes (SPEC §2).
+/// Distance from the downstream end at which the valid window closes (docs/physics.md §2).
 pub const END_MARGIN: f64 = 20e-3;
 
 /// Pressure at depth x by linear interpolation between nodes.

@@ -1,5 +1,5 @@
 //! Appendix A's explicit scheme (Eq. A9): forward Euler in time, central in space, with the
-//! stability number checked at every node and step (SPEC §2).
+//! stability number checked at every node and step (docs/physics.md §2).
 
 use super::column::Column;
 
@@ -7,6 +7,7 @@ use super::column::Column;
 /// r_i = Δt (k_{i+½}P_{i+½} + k_{i−½}P_{i−½}) / (μ ε_i Δx²); the step is stable when ≤ 1.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Stability {
+    /// The largest r_i (-).
     pub number: f64,
     /// Node where it is largest.
     pub node: usize,

@@ -4,7 +4,7 @@
 pub const WIDTH_5_95_PER_ERF_PARAMETER: f64 = 0.581_5;
 
 /// Offset of the front tail (u_p = 0.95 u_comp) behind the centre, per erf parameter w:
-/// erf⁻¹(0.9)/4 (SPEC §2).
+/// erf⁻¹(0.9)/4 (docs/physics.md §2).
 pub const TAIL_OFFSET_PER_ERF_PARAMETER: f64 = 0.290_8;
 
 /// Beyond |4 (x − x_CF)/w| ≥ this, `libm::erf` returns exactly ±1 (tested), so ε and u_p

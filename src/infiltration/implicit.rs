@@ -16,6 +16,7 @@ pub struct Workspace {
 }
 
 impl Workspace {
+    /// Scratch space for a column of `nodes` nodes.
     pub fn new(nodes: usize) -> Workspace {
         Workspace {
             lower: vec![0.0; nodes],
@@ -29,9 +30,11 @@ impl Workspace {
 /// Outcome of one implicit step.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct NewtonOutcome {
+    /// Newton iterations done (`MAX_ITERATIONS` when not converged).
     pub iterations: usize,
     /// Last max |δP| / P_scale.
     pub update: f64,
+    /// Whether max |δP| / P_scale fell to the tolerance.
     pub converged: bool,
 }
 

@@ -1,6 +1,7 @@
-//! The rigid-skeleton reference (SPEC §2, Morrison's problem): ε ∂P/∂t = (k/μ) ∂x(P ∂x P)
-//! with P(0) = P_r, P(∞) = P0 has P = P_r g(s), s = x/√(D_r t), D_r = k P_r/(ε μ), where
-//! (g g')' + (s/2) g' = 0, g(0) = 1, g(∞) = P0/P_r. Solved by shooting on g'(0) with RK4.
+//! The rigid-skeleton reference (docs/physics.md §2, Morrison's problem):
+//! ε ∂P/∂t = (k/μ) ∂x(P ∂x P) with P(0) = P_r, P(∞) = P0 has P = P_r g(s), s = x/√(D_r t),
+//! D_r = k P_r/(ε μ), where (g g')' + (s/2) g' = 0, g(0) = 1, g(∞) = P0/P_r. Solved by
+//! shooting on g'(0) with RK4.
 
 /// The similarity profile g(s), tabulated on a fine grid.
 #[derive(Debug, Clone)]

@@ -11,20 +11,27 @@ use crate::error::{Error, Result};
 /// How a series is drawn.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Style {
+    /// Solid line through the points.
     Line,
+    /// Dashed line through the points.
     Dashed,
+    /// A filled circle at each point, no line.
     Markers,
 }
 
 /// One curve or point set.
 #[derive(Debug, Clone)]
 pub struct Series {
+    /// Legend entry.
     pub label: String,
+    /// (x, y) in data units; non-finite points are skipped.
     pub points: Vec<(f64, f64)>,
+    /// How the series is drawn.
     pub style: Style,
 }
 
 impl Series {
+    /// A series from its legend label, points and style.
     pub fn new(label: impl Into<String>, points: Vec<(f64, f64)>, style: Style) -> Series {
         Series {
             label: label.into(),
@@ -37,10 +44,14 @@ impl Series {
 /// The corner of the plot that holds the legend box.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub enum Legend {
+    /// Upper right (the default).
     #[default]
     UpperRight,
+    /// Upper left.
     UpperLeft,
+    /// Lower right.
     LowerRight,
+    /// Lower left.
     LowerLeft,
 }
 
@@ -48,12 +59,19 @@ pub enum Legend {
 /// the upper right.
 #[derive(Debug, Clone, Default)]
 pub struct Chart {
+    /// Caption above the plot.
     pub title: String,
+    /// x-axis label.
     pub x_label: String,
+    /// y-axis label.
     pub y_label: String,
+    /// The curves and point sets, coloured in order.
     pub series: Vec<Series>,
+    /// x-axis range (lo, hi); `None`: the data's extent, padded by 4 %.
     pub x_range: Option<(f64, f64)>,
+    /// y-axis range (lo, hi); `None`: the data's extent, padded by 4 %.
     pub y_range: Option<(f64, f64)>,
+    /// Corner of the legend box.
     pub legend: Legend,
 }
 
@@ -149,10 +167,13 @@ fn draw(path: &Path, chart: &Chart) -> std::result::Result<(), Box<dyn std::erro
 /// (dark = low, yellow = high), drawn to scale.
 #[derive(Debug, Clone, Default)]
 pub struct DiscPicture {
+    /// Caption above the picture.
     pub title: String,
     /// (x, y, radius, value), in data units.
     pub discs: Vec<(f64, f64, f64, f64)>,
+    /// x-axis range (lo, hi), in data units.
     pub x_range: (f64, f64),
+    /// y-axis range (lo, hi), in data units; with `x_range` it sets the aspect ratio.
     pub y_range: (f64, f64),
     /// Values mapped to the ends of the colour map (clamped outside).
     pub value_range: (f64, f64),

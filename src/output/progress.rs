@@ -64,6 +64,7 @@ impl Progress {
         }
     }
 
+    /// Clears the bar from the terminal (nothing to do for the plain status line).
     pub fn finish(&self) {
         if let Some(bar) = &self.bar {
             bar.finish_and_clear();
