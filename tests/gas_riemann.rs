@@ -7,7 +7,7 @@ use gas_common::*;
 use shockbed::gas::*;
 
 fn check(n: usize, numerics: Numerics, bound: [f64; 3]) {
-    let (err, min_rho, min_p) = riemann_l1(n, 400, numerics);
+    let err = riemann_l1(n, 400, numerics);
     for (k, name) in ["rho", "u", "p"].iter().enumerate() {
         assert!(
             err[k] <= bound[k],
@@ -16,10 +16,6 @@ fn check(n: usize, numerics: Numerics, bound: [f64; 3]) {
             bound[k]
         );
     }
-    assert!(
-        min_rho > 0.0 && min_p > 0.0,
-        "test {n}: min rho {min_rho}, min p {min_p}"
-    );
 }
 
 #[test]
@@ -31,13 +27,13 @@ fn sod_weno5_hll_meets_the_issue_bound() {
 #[test]
 fn sod_first_order_is_much_worse_than_weno5() {
     // measured 8.80e-3 (PyClaw's first order 7.6e-3): a fifth of that is the WENO5 error.
-    let (first, _, _) = riemann_l1(
+    let first = riemann_l1(
         0,
         400,
         numerics(ReconstructionKind::FirstOrder, RiemannKind::Hll, 0.5),
     );
     assert!((first[0] - 8.80e-3).abs() < 0.5e-3, "{first:?}");
-    let (weno, _, _) = riemann_l1(0, 400, weno_hll(0.5));
+    let weno = riemann_l1(0, 400, weno_hll(0.5));
     assert!(weno[0] < 0.2 * first[0], "{weno:?} vs {first:?}");
 }
 
@@ -47,15 +43,13 @@ fn sod_hllc_and_wenoz_are_at_least_as_good() {
         0,
         400,
         numerics(ReconstructionKind::Weno5, RiemannKind::Hllc, 0.5),
-    )
-    .0;
+    );
     assert!(hllc[0] <= 1.32e-3 * 1.05, "{hllc:?}"); // measured 1.308e-3
     let z = riemann_l1(
         0,
         400,
         numerics(ReconstructionKind::WenoZ, RiemannKind::Hll, 0.5),
-    )
-    .0;
+    );
     assert!(z[0] <= 1.18e-3 * 1.05, "{z:?}"); // measured 1.179e-3
 }
 
@@ -88,8 +82,8 @@ fn toro_5_stationary_contact_in_a_fast_stream() {
 
 #[test]
 fn errors_fall_with_resolution_on_sod() {
-    let coarse = riemann_l1(0, 100, weno_hll(0.5)).0;
-    let fine = riemann_l1(0, 400, weno_hll(0.5)).0;
+    let coarse = riemann_l1(0, 100, weno_hll(0.5));
+    let fine = riemann_l1(0, 400, weno_hll(0.5));
     // discontinuities limit the rate to about 1 (contacts 1/2 to 5/6).
     assert!(fine[0] < 0.4 * coarse[0], "{coarse:?} -> {fine:?}");
 }

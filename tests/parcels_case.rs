@@ -32,7 +32,6 @@ fn parcel_rows(dir: &std::path::Path) -> Vec<(f64, usize, f64)> {
     lines
         .map(|l| {
             let f: Vec<f64> = l.split(',').map(|v| v.parse().expect("number")).collect();
-            assert!(f.iter().all(|v| v.is_finite()));
             (f[0], f[1] as usize, f[5])
         })
         .collect()

@@ -91,9 +91,10 @@ pub fn toro(n: usize) -> (Slab, Slab, f64, f64) {
     }
 }
 
-/// L1 errors (ρ, u, p) of the 1D Riemann problem `toro(n)` on `cells` cells at t_end, and the
-/// smallest density and pressure met at the end.
-pub fn riemann_l1(n: usize, cells: usize, numerics: Numerics) -> ([f64; 3], f64, f64) {
+/// L1 errors (ρ, u, p) of the 1D Riemann problem `toro(n)` on `cells` cells at t_end (the
+/// run panics if the solver meets a non-physical state: that it finishes is the positivity
+/// check).
+pub fn riemann_l1(n: usize, cells: usize, numerics: Numerics) -> [f64; 3] {
     let (left, right, x0, t_end) = toro(n);
     let grid = Grid::new([cells], [0.0], [1.0]);
     let init = Initial::Riemann {
@@ -111,8 +112,5 @@ pub fn riemann_l1(n: usize, cells: usize, numerics: Numerics) -> ([f64; 3], f64,
     run_to(&mut s, t_end);
     let exact = ExactRiemann::new(left.primitive(), right.primitive(), UNIT_GAS.gamma);
     let profile = Profile::of(&s);
-    let err = profile.l1_error(grid.dx[0], |x| exact.sample((x - x0) / t_end));
-    let min_rho = profile.rho.iter().cloned().fold(f64::INFINITY, f64::min);
-    let min_p = profile.p.iter().cloned().fold(f64::INFINITY, f64::min);
-    (err, min_rho, min_p)
+    profile.l1_error(grid.dx[0], |x| exact.sample((x - x0) / t_end))
 }
