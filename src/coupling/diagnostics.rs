@@ -127,9 +127,11 @@ pub struct Front {
     pub p_upstream: f64,
     /// Compacted-bed velocity u_comp (m/s).
     pub u_comp: f64,
-    /// CF centre, tail (95 %), head (5 %) (m).
+    /// CF centre, where u_p falls to half of u_comp (m).
     pub x_cf: f64,
+    /// CF tail, where u_p is 95 % of u_comp (m).
     pub x_tail: f64,
+    /// CF head, where u_p is 5 % of u_comp (m).
     pub x_head: f64,
     /// w_CF = head − tail (m).
     pub w_cf: f64,
@@ -223,7 +225,9 @@ impl Front {
 /// One `history.csv` record of the front.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Record {
+    /// Time (s).
     pub t: f64,
+    /// The front then.
     pub front: Front,
 }
 
@@ -237,14 +241,21 @@ pub struct Steady {
     pub settled: bool,
     /// Records in the window.
     pub records: usize,
+    /// Mean u_comp (m/s).
     pub u_comp: f64,
-    /// Least-squares slope of x_CF(t) over the window (m/s).
+    /// Least-squares slope of x_CF(t) over the window: V_CF (m/s).
     pub v_cf: f64,
+    /// Mean w_CF (m).
     pub w_cf: f64,
+    /// Mean φ_comp, run's geometry.
     pub phi_comp: f64,
+    /// Mean θ at the CF tail.
     pub theta_plateau: f64,
+    /// Mean P_upstream (Pa).
     pub p_upstream: f64,
+    /// Mean velocity spike (see [`Front::velocity_spike`]).
     pub velocity_spike: f64,
+    /// Mean temperature spike (see [`Front::temperature_spike`]).
     pub temperature_spike: f64,
 }
 

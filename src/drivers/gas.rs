@@ -33,7 +33,9 @@ use crate::theory;
 
 /// The solver and the exact reference a case describes.
 pub struct Setup<const D: usize> {
+    /// The solver at t = 0.
     pub solver: Solver<D>,
+    /// The exact solution to compare with, where the case has one.
     pub reference: Option<Reference>,
 }
 

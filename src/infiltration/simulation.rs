@@ -54,11 +54,15 @@ const STABILITY_SAMPLE: u64 = 64;
 /// Pressure on the nodes at time `t`, and what it takes to advance it.
 #[derive(Debug, Clone)]
 pub struct Simulation {
+    /// The problem in solver units.
     pub problem: Problem,
+    /// Explicit (Appendix A) or implicit.
     pub scheme: Scheme,
     /// Current time step (the explicit scheme may halve it when adaptive).
     pub dt: f64,
+    /// Halve Δt where the explicit scheme's stability number exceeds 1 (else stop).
     pub adaptive: bool,
+    /// Newton's convergence tolerance of the implicit step, relative to P_r.
     pub newton_tolerance: f64,
     /// Pressure P at the nodes (Pa).
     pub pressure: Vec<f64>,
