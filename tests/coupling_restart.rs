@@ -3,6 +3,8 @@
 //! be continued, a checkpoint of another case is refused, a non-physical state stops the
 //! run and keeps the last good checkpoint, and bad input names its key (exit code 2).
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
@@ -184,11 +186,7 @@ fn ctrl_c_writes_a_checkpoint_that_restarts() {
         }
         std::thread::sleep(Duration::from_millis(20));
     }
-    let kill = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .expect("kill -INT");
-    assert!(kill.success());
+    common::send_ctrl_c(&child);
     let out = child.wait_with_output().expect("wait");
     let message = stderr(&out);
     assert_eq!(out.status.code(), Some(130), "{message}");

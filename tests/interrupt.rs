@@ -4,50 +4,35 @@
 
 mod common;
 
-use std::process::{Command, Stdio};
+use std::path::PathBuf;
+use std::process::Stdio;
 use std::time::Duration;
 
-use common::temp_dir;
+use common::{run_command, send_ctrl_c, temp_dir};
 
 /// Starts `shockbed run --case CASE --set ...` (a run of minutes if left alone), sends
-/// SIGINT after a second, and returns the exit code, stderr and the output folder.
-fn interrupt(case: &str, set: &[&str]) -> (Option<i32>, String, std::path::PathBuf) {
+/// SIGINT after a second, checks that it exits with code 130, names a time within the run
+/// and writes no summary, and returns that time and the output folder.
+fn interrupt(case: &str, set: &[&str], t_end: f64) -> (f64, PathBuf) {
     let out = temp_dir("interrupt");
-    let mut args = vec![
-        "run",
-        "--case",
-        case,
-        "--quiet",
-        "--out",
-        out.to_str().unwrap(),
-    ];
-    for s in set {
-        args.extend(["--set", s]);
-    }
-    let child = Command::new(env!("CARGO_BIN_EXE_shockbed"))
-        .args(&args)
+    let child = run_command(case, &out, set)
         .stderr(Stdio::piped())
         .spawn()
         .expect("start shockbed");
     std::thread::sleep(Duration::from_secs(1));
-    let kill = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .expect("kill -INT");
-    assert!(kill.success());
+    send_ctrl_c(&child);
     let o = child.wait_with_output().expect("wait");
     let message = String::from_utf8_lossy(&o.stderr).into_owned();
-    (o.status.code(), message, out)
-}
-
-/// The time the message names.
-fn interrupted_at(message: &str) -> f64 {
-    message
+    assert_eq!(o.status.code(), Some(130), "{message}");
+    let t: f64 = message
         .split("interrupted at t = ")
         .nth(1)
         .and_then(|s| s.split(' ').next())
         .and_then(|s| s.parse().ok())
-        .unwrap_or_else(|| panic!("no time in {message}"))
+        .unwrap_or_else(|| panic!("no time in {message}"));
+    assert!(t > 0.0 && t < t_end, "{t}");
+    assert!(!out.join("summary.json").exists());
+    (t, out)
 }
 
 /// The last row's time of a CSV file whose first column is t.
@@ -59,32 +44,21 @@ fn last_time(path: &std::path::Path) -> f64 {
 
 #[test]
 fn ctrl_c_stops_a_gas_run_with_its_last_state_written() {
-    let (code, message, out) = interrupt("validation/sod", &["time.t_end=1e4"]);
-    assert_eq!(code, Some(130), "{message}");
-    let t = interrupted_at(&message);
-    assert!(t > 0.0 && t < 1e4, "{t}");
+    let (t, out) = interrupt("validation/sod", &["time.t_end=1e4"], 1e4);
     // the last profile and history rows are the state at the interruption
     assert_eq!(last_time(&out.join("profiles.csv")), t);
     assert_eq!(last_time(&out.join("history.csv")), t);
-    assert!(!out.join("summary.json").exists());
 }
 
 #[test]
 fn ctrl_c_stops_a_dem_run_with_its_last_state_written() {
-    let (code, message, out) = interrupt("validation/dem-binary-collision", &["time.t_end=1e3"]);
-    assert_eq!(code, Some(130), "{message}");
-    let t = interrupted_at(&message);
-    assert!(t > 0.0 && t < 1e3, "{t}");
+    let (t, out) = interrupt("validation/dem-binary-collision", &["time.t_end=1e3"], 1e3);
     assert_eq!(last_time(&out.join("parcels.csv")), t);
-    assert!(!out.join("summary.json").exists());
 }
 
 #[test]
 fn ctrl_c_stops_an_infiltration_run_with_its_history_written() {
-    let (code, message, out) = interrupt("infiltration/C-1.56-0.5", &["time.t_end=1e3"]);
-    assert_eq!(code, Some(130), "{message}");
-    let t = interrupted_at(&message);
-    assert!(t > 0.0 && t < 1e3, "{t}");
+    let (t, out) = interrupt("infiltration/C-1.56-0.5", &["time.t_end=1e3"], 1e3);
     // every profile due before the interruption (1, 2, 4, 8, 12 ms) is written in full
     let profiles = std::fs::read_to_string(out.join("profiles.csv")).unwrap();
     let mut times: Vec<&str> = profiles
@@ -99,5 +73,4 @@ fn ctrl_c_stops_an_infiltration_run_with_its_history_written() {
         .count();
     assert_eq!(times.len(), due, "{times:?} at t = {t}");
     assert!(last_time(&out.join("history.csv")) <= t);
-    assert!(!out.join("summary.json").exists());
 }

@@ -5,22 +5,13 @@
 mod common;
 
 use std::path::Path;
-use std::process::Command;
 
-use common::temp_dir;
+use common::{run_command, temp_dir};
 
 /// Runs the built-in `case` and compares each of `files` with `tests/golden/<golden>/`.
-pub fn assert_same_as_golden(case: &str, golden: &str, files: &[&str]) {
+fn assert_same_as_golden(case: &str, golden: &str, files: &[&str]) {
     let out = temp_dir(golden);
-    let o = Command::new(env!("CARGO_BIN_EXE_shockbed"))
-        .args([
-            "run",
-            "--case",
-            case,
-            "--quiet",
-            "--out",
-            out.to_str().unwrap(),
-        ])
+    let o = run_command(case, &out, &[])
         .output()
         .expect("the binary runs");
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));

@@ -11,9 +11,7 @@ use crate::case::gas::{
 };
 use crate::drivers::{RunContext, RunReport};
 
-use super::run_loop::{
-    self, Control, Cursor, End, Finish, History, LANDING, Model, Schedule, Targets,
-};
+use super::run_loop::{self, Control, Cursor, End, Finish, History, Model, Schedule, Targets};
 use crate::error::Result;
 use crate::gas::boundary::{Boundaries, Boundary, InflowState};
 use crate::gas::eos::IdealGas;
@@ -321,12 +319,8 @@ impl<const D: usize> Model for Solver<D> {
     }
 
     fn advance(&mut self, targets: Targets) -> Result<()> {
-        let t = Solver::time(self);
-        let mut dt = self.stable_dt();
-        if t + dt >= targets.landing * (1.0 - LANDING) {
-            dt = targets.landing - t;
-        }
-        Ok(self.step(dt)?)
+        let dt = self.stable_dt();
+        Ok(self.step(targets.step_from(Solver::time(self), dt))?)
     }
 }
 

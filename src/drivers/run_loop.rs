@@ -33,6 +33,18 @@ pub struct Targets {
     pub landing: f64,
 }
 
+impl Targets {
+    /// An adaptive model's step from `t`: its stable `dt`, shortened to end on the landing
+    /// time when it would reach it (within [`LANDING`]).
+    pub fn step_from(&self, t: f64, dt: f64) -> f64 {
+        if t + dt >= self.landing * (1.0 - LANDING) {
+            self.landing - t
+        } else {
+            dt
+        }
+    }
+}
+
 /// How a model's steps meet the scheduled times.
 pub trait Model {
     /// Simulated time (s).

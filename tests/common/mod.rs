@@ -22,3 +22,23 @@ pub fn builtin_case(name: &str, overrides: &[&str]) -> Case {
     let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
     case::load(&source, &overrides).unwrap()
 }
+
+/// `shockbed run --case CASE --quiet --out OUT --set S ...`, ready to run or spawn.
+pub fn run_command(case: &str, out: &std::path::Path, set: &[&str]) -> std::process::Command {
+    let mut command = std::process::Command::new(env!("CARGO_BIN_EXE_shockbed"));
+    command.args(["run", "--case", case, "--quiet", "--out"]);
+    command.arg(out);
+    for s in set {
+        command.args(["--set", s]);
+    }
+    command
+}
+
+/// Sends SIGINT (Ctrl-C) to a running child process.
+pub fn send_ctrl_c(child: &std::process::Child) {
+    let kill = std::process::Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .expect("kill -INT");
+    assert!(kill.success());
+}

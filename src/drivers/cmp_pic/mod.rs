@@ -11,7 +11,7 @@ use crate::case::cmp_pic::{CmpPicCase, GasStart};
 use crate::drivers::{RunContext, RunReport};
 
 use super::run_loop::{
-    self, Control, Cursor, End, Ending, Finish, History, LANDING, Model, Schedule, Targets,
+    self, Control, Cursor, End, Ending, Finish, History, Model, Schedule, Targets,
 };
 use crate::error::Result;
 use crate::output::csv::{CsvWriter, format_number};
@@ -122,7 +122,6 @@ struct Outputs {
     snapshot_offset: u64,
     /// Profiles of each snapshot, for the figures.
     snapshots: Vec<(f64, Profile, Front)>,
-    seconds: f64,
 }
 
 struct Context<'a> {
@@ -137,7 +136,6 @@ impl Context<'_> {
         sim: &CoupledSimulation<D>,
         out: &mut Outputs,
     ) -> Result<Front> {
-        let start = Instant::now();
         let t = sim.time();
         let profile = Profile::of(sim);
         let front = Front::of(&profile, &self.settings);
@@ -180,7 +178,6 @@ impl Context<'_> {
             out.vtk.push((t, vec![parcels_file, fields_file]));
         }
         out.snapshots.push((t, profile, front));
-        out.seconds += start.elapsed().as_secs_f64();
         Ok(front)
     }
 
@@ -189,7 +186,6 @@ impl Context<'_> {
         sim: &CoupledSimulation<D>,
         out: &mut Outputs,
     ) -> Result<Front> {
-        let start = Instant::now();
         let profile = Profile::of(sim);
         let front = Front::of(&profile, &self.settings);
         let t = sim.time();
@@ -231,7 +227,6 @@ impl Context<'_> {
         out.history.sparse_row(&row)?;
         out.records.push(Record { t, front });
         out.probe_pressures.push(probes);
-        out.seconds += start.elapsed().as_secs_f64();
         Ok(front)
     }
 }
@@ -248,12 +243,8 @@ impl<const D: usize> Model for CoupledSimulation<D> {
     }
 
     fn advance(&mut self, targets: Targets) -> Result<()> {
-        let t = CoupledSimulation::time(self);
-        let mut dt = self.stable_dt();
-        if t + dt >= targets.landing * (1.0 - LANDING) {
-            dt = targets.landing - t;
-        }
-        Ok(self.step(dt)?)
+        let dt = self.stable_dt();
+        Ok(self.step(targets.step_from(CoupledSimulation::time(self), dt))?)
     }
 }
 
@@ -392,7 +383,6 @@ fn outputs(case: &CmpPicCase, dir: &Path, start: &DriverState) -> Result<Outputs
         probe_pressures: vec![vec![f64::NAN; case.output.probes.len()]; start.records.len()],
         snapshot_offset: start.snapshots,
         snapshots: Vec::new(),
-        seconds: 0.0,
     })
 }
 
