@@ -1,7 +1,9 @@
-//! Output files: CSV tables, the JSON summary, PNG figures, ParaView series, progress.
+//! Output files: CSV tables, the JSON summary, PNG figures, ParaView series, checkpoints,
+//! progress.
 //!
 //! Nothing here is read by the physics; a model's driver writes through these helpers.
 
+pub mod checkpoint;
 pub mod csv;
 pub mod plot;
 pub mod progress;
