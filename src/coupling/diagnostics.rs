@@ -119,7 +119,7 @@ pub struct FrontSettings {
 }
 
 /// The front and the upstream surface at one instant; NaN where not defined yet.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Front {
     /// Upstream surface x_US (m).
     pub x_us: f64,
@@ -221,7 +221,7 @@ impl Front {
 }
 
 /// One `history.csv` record of the front.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Record {
     pub t: f64,
     pub front: Front,

@@ -632,7 +632,7 @@ type SweepFn<const D: usize> =
 
 /// Mass and energy leaving through the domain's faces per unit time (kg/s, W; per unit span
 /// in 1D/2D) in one right-hand-side evaluation, or integrated over time.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Outflow {
     /// Net mass flux out of the box.
     pub mass: f64,

@@ -1,11 +1,18 @@
-//! Structure-of-arrays cell fields: conserved (ερ, ερu, ερE) and primitive (ρ, u, p) per cell.
+//! Structure-of-arrays cell fields: conserved (ερ, ερu, ερE) and primitive (ρ, u, p) per cell,
+//! and the solver state a checkpoint keeps.
+
+use serde::{Deserialize, Serialize};
+use serde_with::{As, Same};
+
+use super::Outflow;
 
 /// The conserved variables of every stored cell, one contiguous array per component.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Fields<const D: usize> {
     /// ερ (kg/m³ of mixture volume).
     pub mass: Vec<f64>,
     /// ερu per axis.
+    #[serde(with = "As::<[Same; D]>")]
     pub momentum: [Vec<f64>; D],
     /// ερE.
     pub energy: Vec<f64>,
@@ -44,6 +51,21 @@ impl<const D: usize> Fields<D> {
             .chain(self.momentum.iter_mut())
             .chain(std::iter::once(&mut self.energy))
     }
+}
+
+/// What a checkpoint keeps of a [`Solver`](super::Solver) ([`Solver::save`](super::Solver::save),
+/// [`Solver::restore`](super::Solver::restore)): everything else is set up from the case
+/// (grid, gas, numerics, boundaries) or recomputed (primitives, porosity).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SolverState<const D: usize> {
+    /// Time (s).
+    pub t: f64,
+    /// Steps taken.
+    pub steps: u64,
+    /// Mass and energy that have left through the boundaries since the start.
+    pub outflow: Outflow,
+    /// The conserved variables of every stored cell, ghosts included.
+    pub conserved: Fields<D>,
 }
 
 /// The pure-gas primitive variables of every stored cell (ghosts filled by the boundaries).

@@ -1,8 +1,11 @@
 //! The box the parcels live in: periodic axes and plane walls (which may move, as a piston).
 
+use serde::{Deserialize, Serialize};
+use serde_with::{As, Same};
+
 /// A plane wall normal to `axis` at `position`; parcels live on the side `normal_sign`
 /// points to (+1: above the wall, −1: below). Same contact law as a pair, m* = m_i.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Wall {
     /// Axis the wall is normal to (0 = x).
     pub axis: usize,
@@ -23,13 +26,16 @@ impl Wall {
 }
 
 /// An axis-aligned box [low, high]; each axis either periodic or closed by walls.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Domain<const D: usize> {
     /// Lower corner (m).
+    #[serde(with = "As::<[Same; D]>")]
     pub low: [f64; D],
     /// Upper corner (m).
+    #[serde(with = "As::<[Same; D]>")]
     pub high: [f64; D],
     /// Periodic axes.
+    #[serde(with = "As::<[Same; D]>")]
     pub periodic: [bool; D],
     /// Plane walls (on the non-periodic axes).
     pub walls: Vec<Wall>,

@@ -2,6 +2,7 @@
 //! neighbour list built from it, rebuilt when parcels have moved half the skin.
 
 use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
 
 use super::boundary::Domain;
 use super::store::Parcels;
@@ -155,7 +156,8 @@ impl<const D: usize> CellGrid<D> {
 /// Full Verlet neighbour list (every pair stored at both parcels, so each parcel sums
 /// its own force without write conflicts): parcel i's neighbours are
 /// `index[start[i]..start[i+1]]`, all j with |x_i − x_j| < (d_i + d_j)/2 + skin at build.
-#[derive(Clone, Debug, Default)]
+/// A checkpoint stores it as it is: its pair order fixes the order of the force sums.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
 pub struct NeighbourList {
     /// Extra reach beyond contact (m).
     pub skin: f64,
@@ -230,6 +232,17 @@ impl NeighbourList {
             list.index.extend_from_slice(&index);
         }
         list
+    }
+
+    /// Whether this is a well-formed list over `parcels` parcels (offsets from 0,
+    /// ascending, ending at the entry count; entries in range), as one read from a file
+    /// must be before it is indexed.
+    pub fn fits(&self, parcels: usize) -> bool {
+        self.start.len() == parcels + 1
+            && self.start.first() == Some(&0)
+            && self.start.windows(2).all(|w| w[0] <= w[1])
+            && self.start.last().map(|&l| l as usize) == Some(self.index.len())
+            && self.index.iter().all(|&j| (j as usize) < parcels)
     }
 
     /// Neighbours of parcel i.

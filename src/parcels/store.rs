@@ -2,6 +2,9 @@
 
 use std::f64::consts::PI;
 
+use serde::{Deserialize, Serialize};
+use serde_with::{As, Same};
+
 /// How a parcel's mass follows from its diameter (`parcels.mass_model`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum MassModel {
@@ -36,15 +39,19 @@ pub fn contact_measure<const D: usize>(d: f64) -> f64 {
 
 /// The parcels, one entry per parcel in every vector. The storage order changes when
 /// the neighbour search sorts the parcels by cell; `id` keeps each parcel's identity.
-#[derive(Clone, Debug, Default)]
+/// A checkpoint stores them whole, in storage order (the neighbour list indexes it).
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
 pub struct Parcels<const D: usize> {
     /// Identity, 0..N in creation order.
     pub id: Vec<u32>,
     /// Position x_i (m).
+    #[serde(with = "As::<Vec<[Same; D]>>")]
     pub position: Vec<[f64; D]>,
     /// Velocity u_i (m/s).
+    #[serde(with = "As::<Vec<[Same; D]>>")]
     pub velocity: Vec<[f64; D]>,
     /// Acceleration of the last force evaluation (m/s²) (contacts, walls and external).
+    #[serde(with = "As::<Vec<[Same; D]>>")]
     pub acceleration: Vec<[f64; D]>,
     /// Parcel diameter d_i (m), used by contacts and volume fractions.
     pub diameter: Vec<f64>,
@@ -94,6 +101,32 @@ impl<const D: usize> Parcels<D> {
         self.diameter.push(diameter);
         self.mass.push(mass);
         self.particle_diameter.push(particle_diameter);
+    }
+
+    /// Checks that every field has one entry per parcel and that the ids are a permutation
+    /// of 0..N (what a store read from a file must satisfy before it is indexed); an
+    /// error says what is wrong.
+    pub fn check(&self) -> Result<(), String> {
+        let n = self.len();
+        let lengths = [
+            self.position.len(),
+            self.velocity.len(),
+            self.acceleration.len(),
+            self.diameter.len(),
+            self.mass.len(),
+            self.particle_diameter.len(),
+        ];
+        if lengths.iter().any(|&l| l != n) {
+            return Err("parcel fields of different lengths".into());
+        }
+        let mut seen = vec![false; n];
+        for &id in &self.id {
+            match seen.get_mut(id as usize) {
+                Some(s) if !*s => *s = true,
+                _ => return Err(format!("parcel id {id} repeated or out of range")),
+            }
+        }
+        Ok(())
     }
 
     /// Reorders every field so that new index k holds old parcel `order[k]`.
