@@ -16,10 +16,12 @@
 use std::time::Instant;
 
 use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
 
+use crate::gas::state::SolverState;
 use crate::gas::{NonPhysical, Solver, Sources};
 use crate::parcels::store::contact_measure;
-use crate::parcels::{ExternalAcceleration, Instability, Parcels, Simulation};
+use crate::parcels::{ContactLaw, ExternalAcceleration, Instability, Parcels, Simulation};
 use crate::theory;
 
 use super::cic::{Stencil, smooth};
@@ -110,7 +112,7 @@ impl<const D: usize> Default for Frozen<D> {
 }
 
 /// Cumulative energy transfers since t = 0 (J; per unit depth × the equivalent depth in 2D).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct EnergyTransfers {
     /// Work of the drag on the parcels (the gas loses it).
     pub drag_work: f64,
@@ -121,7 +123,7 @@ pub struct EnergyTransfers {
 }
 
 /// Wall-clock seconds spent in each part of the coupled step since the start.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Timing {
     /// Gas: CFL and SSP-RK3.
     pub gas: f64,
@@ -239,13 +241,39 @@ pub struct CoupledSimulation<const D: usize> {
     timing: Timing,
 }
 
-/// What a checkpoint keeps of the coupling besides the gas and the parcels.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// What a checkpoint keeps of the coupling itself, besides the gas and the parcels.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct CouplingState {
     /// See [`CoupledSimulation::depth`] (fixed at t = 0 from the initial porosity).
     pub depth: f64,
+    /// See [`CoupledSimulation::transfers`].
     pub transfers: EnergyTransfers,
+    /// See [`CoupledSimulation::timing`].
     pub timing: Timing,
+}
+
+/// The state of a coupled run at a gas-step boundary, as a checkpoint keeps it: each
+/// part's own ([`CoupledSimulation::save`], [`CoupledSimulation::from_checkpoint`]).
+/// What is not in it is recomputed deterministically on restore: the deposit (and so the
+/// gas's porosity) from the parcels, the DEM's cell grid and pair damping, and the frozen
+/// per-parcel state (refrozen at the start of every gas step anyway).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct CoupledState<const D: usize> {
+    /// The gas solver's.
+    pub gas: SolverState<D>,
+    /// The DEM's (see [`Simulation`] for what it leaves out).
+    pub dem: Simulation<D>,
+    /// The coupling's own.
+    pub coupling: CouplingState,
+}
+
+/// Why a coupled run could not continue from a [`CoupledState`].
+#[derive(Debug, Clone)]
+pub enum RestoreError {
+    /// The saved state does not fit together (or not the grid): what is wrong.
+    Invalid(String),
+    /// The restored gas is not physical under the parcels' porosity.
+    Step(StepError),
 }
 
 /// A coupled step failed: the gas went non-physical or the DEM unstable.
@@ -627,32 +655,43 @@ impl<const D: usize> CoupledSimulation<D> {
         result
     }
 
-    /// The coupling's own state, for a checkpoint.
-    pub fn coupling_state(&self) -> CouplingState {
-        CouplingState {
-            depth: self.depth,
-            transfers: self.transfers,
-            timing: self.timing,
+    /// The state of the run for a checkpoint, at a gas-step boundary (after
+    /// [`CoupledSimulation::step`], before the next [`CoupledSimulation::stable_dt`]).
+    pub fn save(&self) -> CoupledState<D> {
+        CoupledState {
+            gas: self.gas.save(),
+            dem: self.dem.clone(),
+            coupling: CouplingState {
+                depth: self.depth,
+                transfers: self.transfers,
+                timing: self.timing,
+            },
         }
     }
 
-    /// Couples a restored gas solver and DEM simulation at a gas-step boundary: deposits
-    /// the parcels (a deterministic function of them) and gives the gas that porosity
-    /// keeping its conserved state, as the end of [`CoupledSimulation::step`] does. Unlike
-    /// [`CoupledSimulation::new`] it neither rescales the gas nor recomputes the depth.
+    /// Continues a [`CoupledSimulation::save`]d run: `gas` is a solver set up from the case
+    /// (its state is replaced by the saved one), `law`, `options` and `periodic` are the
+    /// case's. Deposits the parcels (a deterministic function of them) and gives the gas
+    /// that porosity keeping its conserved state, as the end of [`CoupledSimulation::step`]
+    /// does; unlike [`CoupledSimulation::new`] it neither rescales the gas nor recomputes
+    /// the depth.
     pub fn from_checkpoint(
-        gas: Solver<D>,
-        dem: Simulation<D>,
+        mut gas: Solver<D>,
+        law: ContactLaw,
         options: CouplingOptions,
         periodic: [bool; D],
-        saved: CouplingState,
-    ) -> Result<Self, StepError> {
+        saved: CoupledState<D>,
+    ) -> Result<Self, RestoreError> {
+        gas.restore(saved.gas).map_err(RestoreError::Invalid)?;
+        let dem = Simulation::from_checkpoint(saved.dem, law).map_err(RestoreError::Invalid)?;
         let mut sim = Self::unfilled(gas, dem, options, periodic);
-        sim.depth = saved.depth;
-        sim.transfers = saved.transfers;
-        sim.timing = saved.timing;
+        sim.depth = saved.coupling.depth;
+        sim.transfers = saved.coupling.transfers;
+        sim.timing = saved.coupling.timing;
         let eps = sim.deposit();
-        sim.gas.set_porosity(eps).map_err(StepError::Gas)?;
+        sim.gas
+            .set_porosity(eps)
+            .map_err(|e| RestoreError::Step(StepError::Gas(e)))?;
         Ok(sim)
     }
 }

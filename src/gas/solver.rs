@@ -1097,18 +1097,23 @@ impl<const D: usize> Solver<D> {
         }
     }
 
-    /// Continues from a checkpoint: the conserved state (whole stored-cell arrays), time,
-    /// step count and cumulative boundary outflow of a saved run. Call
-    /// [`Solver::set_porosity`] afterwards with the porosity the state was saved with
-    /// (it recomputes the primitives). An error names a field whose length does not fit.
-    pub fn restore(
-        &mut self,
-        state: Fields<D>,
-        t: f64,
-        steps: u64,
-        outflow: Outflow,
-    ) -> Result<(), String> {
+    /// The solver's own state for a checkpoint: time, step count, cumulative boundary
+    /// outflow and the conserved fields.
+    pub fn save(&self) -> super::state::SolverState<D> {
+        super::state::SolverState {
+            t: self.t,
+            steps: self.steps,
+            outflow: self.outflow,
+            conserved: self.state.clone(),
+        }
+    }
+
+    /// Continues from a [`Solver::save`]d state. Call [`Solver::set_porosity`] afterwards
+    /// with the porosity the state was saved with (it recomputes the primitives). An error
+    /// names a field whose length does not fit the grid.
+    pub fn restore(&mut self, saved: super::state::SolverState<D>) -> Result<(), String> {
         let len = self.grid.padded_len();
+        let state = saved.conserved;
         for (name, field) in [("mass", &state.mass), ("energy", &state.energy)]
             .into_iter()
             .chain(state.momentum.iter().map(|m| ("momentum", m)))
@@ -1123,9 +1128,9 @@ impl<const D: usize> Solver<D> {
         self.stage = state.clone();
         self.spare = state.clone();
         self.state = state;
-        self.t = t;
-        self.steps = steps;
-        self.outflow = outflow;
+        self.t = saved.t;
+        self.steps = saved.steps;
+        self.outflow = saved.outflow;
         Ok(())
     }
 }

@@ -24,6 +24,4 @@ pub use cell_list::{CellGrid, NeighbourList};
 pub use contact::ContactLaw;
 pub use packing::{Packing, PackingError, PackingSpec};
 pub use store::{MassModel, Parcels};
-pub use verlet::{
-    ConstantAcceleration, ExternalAcceleration, Instability, NoExternal, SavedDem, Simulation,
-};
+pub use verlet::{ConstantAcceleration, ExternalAcceleration, Instability, NoExternal, Simulation};

@@ -2,6 +2,7 @@
 //! acceleration hook, with the neighbour list rebuilt as parcels move.
 
 use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
 
 use super::boundary::Domain;
 use super::cell_list::{CHUNK, CellGrid, NeighbourList};
@@ -52,31 +53,22 @@ pub struct Instability {
     pub detail: String,
 }
 
-/// What [`Simulation::from_checkpoint`] needs: the state of a run between two steps.
-#[derive(Clone, Debug)]
-pub struct SavedDem<const D: usize> {
-    pub parcels: Parcels<D>,
-    pub domain: Domain<D>,
-    pub law: ContactLaw,
-    pub dt: f64,
-    pub time: f64,
-    pub steps: u64,
-    pub rebuilds: u64,
-    pub max_overlap_rel: f64,
-    /// The neighbour list of the saved storage order, exactly as it was.
-    pub neighbours: NeighbourList,
-    /// See [`Simulation::travelled`].
-    pub travelled: f64,
-}
-
 /// Parcels in a domain under one contact law, advanced by velocity Verlet.
-#[derive(Clone, Debug)]
+///
+/// Serialised, it is the state of a run between two steps, as a checkpoint keeps it: the
+/// parcels in their storage order, the box and walls, the neighbour list exactly as it was
+/// (its pair order fixes the order of the force sums) and the counters. Left out: the
+/// contact law (the case's, given again), the cell grid and the pair damping (recomputed
+/// from the rest). So a deserialised one must go through [`Simulation::from_checkpoint`]
+/// before it steps.
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Simulation<const D: usize> {
     /// The parcels (storage order changes at each neighbour rebuild).
     pub parcels: Parcels<D>,
     /// Box, periodic axes and walls.
     pub domain: Domain<D>,
     /// Normal contact law.
+    #[serde(skip, default = "unset_law")]
     pub law: ContactLaw,
     /// Time step Δt_DEM (s).
     pub dt: f64,
@@ -88,13 +80,36 @@ pub struct Simulation<const D: usize> {
     pub rebuilds: u64,
     /// Largest relative overlap at the last force evaluation.
     pub max_overlap_rel: f64,
+    #[serde(skip, default = "unset_grid")]
     grid: CellGrid<D>,
     neighbours: NeighbourList,
     /// γ_n of each neighbour-list entry.
+    #[serde(skip)]
     damping: Vec<f64>,
     /// Upper bound on how much any pair distance has shrunk since the last build (m).
     travelled: f64,
+    /// Whether `parcels.acceleration` holds the accelerations of the current state (never
+    /// after a restore: the first step evaluates them, as after any gas step).
+    #[serde(skip)]
     forces_current: bool,
+}
+
+/// The cell grid of the neighbour search: cells at least d_max + skin wide, at most
+/// about four per parcel.
+fn search_grid<const D: usize>(parcels: &Parcels<D>, domain: &Domain<D>, skin: f64) -> CellGrid<D> {
+    let d_max = parcels.diameter.iter().fold(0.0f64, |a, &d| a.max(d));
+    CellGrid::new(domain, d_max + skin, 4 * parcels.len() + 64)
+}
+
+/// Stand-in law of a deserialised [`Simulation`], replaced by [`Simulation::from_checkpoint`].
+fn unset_law() -> ContactLaw {
+    ContactLaw::new(0.0, 1.0)
+}
+
+/// Stand-in grid of a deserialised [`Simulation`] (one cell), replaced by
+/// [`Simulation::from_checkpoint`].
+fn unset_grid<const D: usize>() -> CellGrid<D> {
+    CellGrid::new(&Domain::with_walls([1.0; D], [false; D]), 1.0, 1)
 }
 
 impl<const D: usize> Simulation<D> {
@@ -106,8 +121,7 @@ impl<const D: usize> Simulation<D> {
         dt: f64,
         skin: f64,
     ) -> Self {
-        let d_max = parcels.diameter.iter().fold(0.0f64, |a, &d| a.max(d));
-        let grid = CellGrid::new(&domain, d_max + skin, 4 * parcels.len() + 64);
+        let grid = search_grid(&parcels, &domain, skin);
         let neighbours = NeighbourList::build(&mut parcels, &domain, &grid, skin);
         let damping = pair_damping(&parcels, &neighbours, &law);
         Self {
@@ -287,47 +301,28 @@ impl<const D: usize> Simulation<D> {
             .unwrap_or_default()
     }
 
-    /// Upper bound on how much any pair distance has shrunk since the last neighbour
-    /// build (m): part of the state a checkpoint keeps.
-    pub fn travelled(&self) -> f64 {
-        self.travelled
-    }
-
-    /// A simulation continued from a checkpoint: the saved parcels (in their storage
-    /// order), neighbour list and counters are taken as they are; the cell grid and the
-    /// pair damping are rebuilt from them (both deterministic), so the next step does
-    /// exactly what the saved run's next step would have done.
-    pub fn from_checkpoint(saved: SavedDem<D>) -> Self {
-        let SavedDem {
-            parcels,
-            domain,
-            law,
-            dt,
-            time,
-            steps,
-            rebuilds,
-            max_overlap_rel,
-            neighbours,
-            travelled,
-        } = saved;
-        let d_max = parcels.diameter.iter().fold(0.0f64, |a, &d| a.max(d));
-        let grid = CellGrid::new(&domain, d_max + neighbours.skin, 4 * parcels.len() + 64);
-        let damping = pair_damping(&parcels, &neighbours, &law);
-        Self {
-            parcels,
-            domain,
-            law,
-            dt,
-            time,
-            steps,
-            rebuilds,
-            max_overlap_rel,
-            grid,
-            neighbours,
-            damping,
-            travelled,
-            forces_current: false,
+    /// A deserialised simulation made ready to continue: checks that the saved parcels and
+    /// neighbour list fit together (the stepper indexes by both), takes `law` (the case's)
+    /// and rebuilds the cell grid and the pair damping from the saved state (both
+    /// deterministic), so the next step does exactly what the saved run's next step would
+    /// have done. An error says what does not fit.
+    pub fn from_checkpoint(saved: Self, law: ContactLaw) -> Result<Self, String> {
+        saved.parcels.check()?;
+        if !saved.neighbours.fits(saved.parcels.len()) {
+            return Err("neighbour list does not fit the parcels".into());
         }
+        if saved.domain.walls.iter().any(|w| w.axis >= D) {
+            return Err("a wall on an axis beyond the dimension".into());
+        }
+        let grid = search_grid(&saved.parcels, &saved.domain, saved.neighbours.skin);
+        let damping = pair_damping(&saved.parcels, &saved.neighbours, &law);
+        Ok(Self {
+            law,
+            grid,
+            damping,
+            forces_current: false,
+            ..saved
+        })
     }
 }
 
