@@ -54,6 +54,7 @@ impl PorosityMap {
 /// The coupling choices of a run (`[coupling]`, SPEC §3.3).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CouplingOptions {
+    /// The drag law.
     pub drag_law: DragKind,
     /// Per-cell exact relaxation of the slip over the gas step (`coupling.drag = "implicit"`).
     pub implicit_drag: bool,
@@ -63,6 +64,7 @@ pub struct CouplingOptions {
     pub frozen_bed: bool,
     /// Energy nozzling −P(ε^{n+1} − εⁿ)/Δt instead of the paper's P ū_p·∇ε.
     pub pdv: bool,
+    /// How the deposited solid fraction becomes the gas's porosity.
     pub map: PorosityMap,
     /// 1-2-1 smoothing passes of the deposited solid fraction.
     pub smoothing: usize,
@@ -216,7 +218,9 @@ impl<const D: usize> ExternalAcceleration<D> for Kicks<'_, D> {
 
 /// Gas and parcels coupled four-way.
 pub struct CoupledSimulation<const D: usize> {
+    /// The gas solver (its porosity and sources set by the coupling).
     pub gas: Solver<D>,
+    /// The DEM simulation of the parcels.
     pub dem: Simulation<D>,
     options: CouplingOptions,
     periodic: [bool; D],
@@ -279,7 +283,9 @@ pub enum RestoreError {
 /// A coupled step failed: the gas went non-physical or the DEM unstable.
 #[derive(Debug, Clone)]
 pub enum StepError {
+    /// The gas went non-physical.
     Gas(NonPhysical),
+    /// The DEM went unstable.
     Parcels(Instability),
 }
 

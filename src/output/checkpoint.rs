@@ -35,8 +35,8 @@ pub struct Header {
     pub parcels: usize,
 }
 
-/// FNV-1a, 64 bit.
-fn checksum(data: &[u8]) -> u64 {
+/// FNV-1a, 64 bit: the checksum a checkpoint ends with.
+pub(crate) fn checksum(data: &[u8]) -> u64 {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
     for &b in data {
         h ^= u64::from(b);

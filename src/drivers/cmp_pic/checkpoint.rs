@@ -162,3 +162,96 @@ pub fn read<const D: usize>(
     })?;
     Ok((sim, state))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::coupling::diagnostics::Front;
+    use crate::coupling::stepper::{CouplingState, EnergyTransfers, Timing};
+    use crate::gas::Outflow;
+    use crate::gas::state::{Fields, SolverState};
+    use crate::parcels::{ContactLaw, Domain, Parcels, Simulation};
+
+    /// [`VERSION`] and the FNV-1a of the payload of [`tiny_payload`] in that version.
+    const LAYOUT: (u32, u64) = (2, 0xddec_7efb_7ec9_3546);
+
+    /// A payload with every saved type in it, each field a different value.
+    fn tiny_payload() -> (CoupledState<2>, DriverState) {
+        let mut parcels = Parcels::<2>::new();
+        parcels.push([1e-3, 2e-3], [0.5, -0.25], 4e-4, 8e-8, 3e-4);
+        parcels.push([1.35e-3, 2e-3], [0.0, 0.125], 3.5e-4, 6e-8, 2.5e-4);
+        let domain = Domain::with_walls([1e-2, 5e-3], [false, true]);
+        let dem = Simulation::new(parcels, domain, ContactLaw::new(1e3, 0.9), 1e-7, 1e-4);
+        let mut conserved = Fields::<2>::zeros(3);
+        for (k, f) in conserved.components_mut().enumerate() {
+            f[k % 3] = 1.0 + k as f64;
+        }
+        let gas = SolverState {
+            t: 1.5e-5,
+            steps: 300,
+            outflow: Outflow {
+                mass: 1e-6,
+                energy: -2e-3,
+            },
+            conserved,
+        };
+        let coupling = CouplingState {
+            depth: 5e-3,
+            transfers: EnergyTransfers {
+                drag_work: 1.0,
+                pressure_work: 2.0,
+                nozzling: 3.0,
+            },
+            timing: Timing {
+                gas: 4.0,
+                parcels: 5.0,
+                coupling: 6.0,
+            },
+        };
+        let front = Front {
+            x_us: 1.0,
+            p_upstream: 2.0,
+            u_comp: 3.0,
+            x_cf: 4.0,
+            x_tail: 5.0,
+            x_head: 6.0,
+            w_cf: 7.0,
+            phi_comp: f64::NAN,
+            theta_plateau: 9.0,
+            velocity_spike: 10.0,
+            temperature_spike: 11.0,
+        };
+        let state = DriverState {
+            next_record: 2e-5,
+            snapshots: 3,
+            records: vec![Record { t: 1e-5, front }],
+            initial_energy: 12.0,
+            initial_parcel_energy: 13.0,
+            bed: Bed {
+                phi0: 0.5,
+                phi0_3d: 0.4,
+                phi0_eff: 0.45,
+                mean_diameter: 3.75e-4,
+            },
+            settle_residual: 1e-7,
+        };
+        (CoupledState { gas, dem, coupling }, state)
+    }
+
+    /// Guards the format version: a change to any saved state type (a field added,
+    /// removed, reordered or retyped) changes the payload's bytes, and must come with a
+    /// new [`VERSION`] so that old files are refused rather than misread.
+    #[test]
+    fn payload_layout_is_pinned_to_the_format_version() {
+        let bytes = postcard::to_stdvec(&tiny_payload()).unwrap();
+        let layout = (VERSION, output::checkpoint::checksum(&bytes));
+        assert_eq!(
+            layout,
+            LAYOUT,
+            "the checkpoint payload's layout changed: bump VERSION and set LAYOUT to \
+             ({}, {:#x})",
+            VERSION + u32::from(layout.1 != LAYOUT.1 && VERSION == LAYOUT.0),
+            layout.1
+        );
+    }
+}
