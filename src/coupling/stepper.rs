@@ -16,10 +16,12 @@
 use std::time::Instant;
 
 use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
 
+use crate::gas::state::SolverState;
 use crate::gas::{NonPhysical, Solver, Sources};
 use crate::parcels::store::contact_measure;
-use crate::parcels::{ExternalAcceleration, Instability, Parcels, Simulation};
+use crate::parcels::{ContactLaw, ExternalAcceleration, Instability, Parcels, Simulation};
 use crate::theory;
 
 use super::cic::{Stencil, smooth};
@@ -52,6 +54,7 @@ impl PorosityMap {
 /// The coupling choices of a run (`[coupling]`, SPEC §3.3).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CouplingOptions {
+    /// The drag law.
     pub drag_law: DragKind,
     /// Per-cell exact relaxation of the slip over the gas step (`coupling.drag = "implicit"`).
     pub implicit_drag: bool,
@@ -61,6 +64,7 @@ pub struct CouplingOptions {
     pub frozen_bed: bool,
     /// Energy nozzling −P(ε^{n+1} − εⁿ)/Δt instead of the paper's P ū_p·∇ε.
     pub pdv: bool,
+    /// How the deposited solid fraction becomes the gas's porosity.
     pub map: PorosityMap,
     /// 1-2-1 smoothing passes of the deposited solid fraction.
     pub smoothing: usize,
@@ -110,7 +114,7 @@ impl<const D: usize> Default for Frozen<D> {
 }
 
 /// Cumulative energy transfers since t = 0 (J; per unit depth × the equivalent depth in 2D).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct EnergyTransfers {
     /// Work of the drag on the parcels (the gas loses it).
     pub drag_work: f64,
@@ -121,7 +125,7 @@ pub struct EnergyTransfers {
 }
 
 /// Wall-clock seconds spent in each part of the coupled step since the start.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Timing {
     /// Gas: CFL and SSP-RK3.
     pub gas: f64,
@@ -214,7 +218,9 @@ impl<const D: usize> ExternalAcceleration<D> for Kicks<'_, D> {
 
 /// Gas and parcels coupled four-way.
 pub struct CoupledSimulation<const D: usize> {
+    /// The gas solver (its porosity and sources set by the coupling).
     pub gas: Solver<D>,
+    /// The DEM simulation of the parcels.
     pub dem: Simulation<D>,
     options: CouplingOptions,
     periodic: [bool; D],
@@ -239,19 +245,47 @@ pub struct CoupledSimulation<const D: usize> {
     timing: Timing,
 }
 
-/// What a checkpoint keeps of the coupling besides the gas and the parcels.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// What a checkpoint keeps of the coupling itself, besides the gas and the parcels.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct CouplingState {
     /// See [`CoupledSimulation::depth`] (fixed at t = 0 from the initial porosity).
     pub depth: f64,
+    /// See [`CoupledSimulation::transfers`].
     pub transfers: EnergyTransfers,
+    /// See [`CoupledSimulation::timing`].
     pub timing: Timing,
+}
+
+/// The state of a coupled run at a gas-step boundary, as a checkpoint keeps it: each
+/// part's own ([`CoupledSimulation::save`], [`CoupledSimulation::from_checkpoint`]).
+/// What is not in it is recomputed deterministically on restore: the deposit (and so the
+/// gas's porosity) from the parcels, the DEM's cell grid and pair damping, and the frozen
+/// per-parcel state (refrozen at the start of every gas step anyway).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct CoupledState<const D: usize> {
+    /// The gas solver's.
+    pub gas: SolverState<D>,
+    /// The DEM's (see [`Simulation`] for what it leaves out).
+    pub dem: Simulation<D>,
+    /// The coupling's own.
+    pub coupling: CouplingState,
+}
+
+/// Why a coupled run could not continue from a [`CoupledState`].
+#[derive(Debug, Clone)]
+pub enum RestoreError {
+    /// The saved state does not fit together (or not the grid): what is wrong.
+    Invalid(String),
+    /// The restored gas is not physical under the parcels' porosity.
+    Step(StepError),
 }
 
 /// A coupled step failed: the gas went non-physical or the DEM unstable.
 #[derive(Debug, Clone)]
 pub enum StepError {
+    /// The gas went non-physical.
     Gas(NonPhysical),
+    /// The DEM went unstable.
     Parcels(Instability),
 }
 
@@ -627,32 +661,43 @@ impl<const D: usize> CoupledSimulation<D> {
         result
     }
 
-    /// The coupling's own state, for a checkpoint.
-    pub fn coupling_state(&self) -> CouplingState {
-        CouplingState {
-            depth: self.depth,
-            transfers: self.transfers,
-            timing: self.timing,
+    /// The state of the run for a checkpoint, at a gas-step boundary (after
+    /// [`CoupledSimulation::step`], before the next [`CoupledSimulation::stable_dt`]).
+    pub fn save(&self) -> CoupledState<D> {
+        CoupledState {
+            gas: self.gas.save(),
+            dem: self.dem.clone(),
+            coupling: CouplingState {
+                depth: self.depth,
+                transfers: self.transfers,
+                timing: self.timing,
+            },
         }
     }
 
-    /// Couples a restored gas solver and DEM simulation at a gas-step boundary: deposits
-    /// the parcels (a deterministic function of them) and gives the gas that porosity
-    /// keeping its conserved state, as the end of [`CoupledSimulation::step`] does. Unlike
-    /// [`CoupledSimulation::new`] it neither rescales the gas nor recomputes the depth.
+    /// Continues a [`CoupledSimulation::save`]d run: `gas` is a solver set up from the case
+    /// (its state is replaced by the saved one), `law`, `options` and `periodic` are the
+    /// case's. Deposits the parcels (a deterministic function of them) and gives the gas
+    /// that porosity keeping its conserved state, as the end of [`CoupledSimulation::step`]
+    /// does; unlike [`CoupledSimulation::new`] it neither rescales the gas nor recomputes
+    /// the depth.
     pub fn from_checkpoint(
-        gas: Solver<D>,
-        dem: Simulation<D>,
+        mut gas: Solver<D>,
+        law: ContactLaw,
         options: CouplingOptions,
         periodic: [bool; D],
-        saved: CouplingState,
-    ) -> Result<Self, StepError> {
+        saved: CoupledState<D>,
+    ) -> Result<Self, RestoreError> {
+        gas.restore(saved.gas).map_err(RestoreError::Invalid)?;
+        let dem = Simulation::from_checkpoint(saved.dem, law).map_err(RestoreError::Invalid)?;
         let mut sim = Self::unfilled(gas, dem, options, periodic);
-        sim.depth = saved.depth;
-        sim.transfers = saved.transfers;
-        sim.timing = saved.timing;
+        sim.depth = saved.coupling.depth;
+        sim.transfers = saved.coupling.transfers;
+        sim.timing = saved.coupling.timing;
         let eps = sim.deposit();
-        sim.gas.set_porosity(eps).map_err(StepError::Gas)?;
+        sim.gas
+            .set_porosity(eps)
+            .map_err(|e| RestoreError::Step(StepError::Gas(e)))?;
         Ok(sim)
     }
 }

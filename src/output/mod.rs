@@ -1,8 +1,10 @@
-//! Output files: CSV tables, the JSON summary, PNG figures, ParaView series, progress.
+//! Output files: CSV tables, the JSON summary, PNG figures, ParaView series, checkpoints,
+//! progress.
 //!
 //! Outputs read solver state and are never read by it: the solver folders import nothing
 //! from here. A model's driver writes through these helpers.
 
+pub mod checkpoint;
 pub mod csv;
 pub mod parcels;
 pub mod plot;
