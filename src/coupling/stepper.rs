@@ -19,7 +19,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::gas::state::SolverState;
-use crate::gas::{NonPhysical, Solver, Sources};
+use crate::gas::{Grid, NonPhysical, Solver, Sources};
 use crate::parcels::store::contact_measure;
 use crate::parcels::{ContactLaw, ExternalAcceleration, Instability, Parcels, Simulation};
 use crate::theory;
@@ -545,8 +545,29 @@ impl<const D: usize> CoupledSimulation<D> {
         if self.options.implicit_drag {
             self.relax(dt);
         }
-        // (2) DEM sub-cycles against the gas at tⁿ (a frozen bed only takes the drag impulse)
         let dem_start = Instant::now();
+        self.advance_parcels(dt)?;
+        let exchange_start = Instant::now();
+        self.timing.coupling += (dem_start - start).as_secs_f64();
+        self.timing.parcels += (exchange_start - dem_start).as_secs_f64();
+        let eps_new = self.fill_exchange(dt);
+        let gas_start = Instant::now();
+        self.gas.step(dt).map_err(StepError::Gas)?;
+        let deposit_start = Instant::now();
+        // (1) of the next step: deposit at t^{n+1}
+        let eps = match eps_new {
+            Some(eps) => eps,
+            None => self.deposit(),
+        };
+        let result = self.gas.set_porosity(eps).map_err(StepError::Gas);
+        self.timing.gas += (deposit_start - gas_start).as_secs_f64();
+        self.timing.coupling +=
+            (gas_start - exchange_start).as_secs_f64() + deposit_start.elapsed().as_secs_f64();
+        result
+    }
+
+    /// (2) DEM sub-cycles against the gas at tⁿ (a frozen bed only takes the drag impulse).
+    fn advance_parcels(&mut self, dt: f64) -> Result<(), StepError> {
         if self.options.frozen_bed {
             let p = &self.dem.parcels;
             for i in 0..p.len() {
@@ -555,29 +576,30 @@ impl<const D: usize> CoupledSimulation<D> {
                     f.impulse[k] = p.mass[i] * dt * f.drag_rate * f.gas_velocity[k];
                 }
             }
-        } else {
-            let substeps = (dt / self.options.dem_dt).ceil().max(1.0) as u64;
-            let h = dt / substeps as f64;
-            self.dem.dt = h;
-            self.dem.refresh_forces();
-            let mut kicks = Kicks {
-                frozen: &mut self.frozen,
-                stencils: &mut self.stencils,
-                ids: &mut self.frozen_ids,
-                call: 0,
-                substeps,
-                h,
-            };
-            self.dem
-                .advance(substeps, &mut kicks)
-                .map_err(StepError::Parcels)?;
+            return Ok(());
         }
-        let exchange_start = Instant::now();
-        self.timing.coupling += (dem_start - start).as_secs_f64();
-        self.timing.parcels += (exchange_start - dem_start).as_secs_f64();
-        // (3) the exchange as a constant source of the gas step, deposited with the
-        // stencils of tⁿ where the drag was evaluated (into the gas's own source arrays,
-        // taken out for the filling so nothing is allocated per step)
+        let substeps = (dt / self.options.dem_dt).ceil().max(1.0) as u64;
+        let h = dt / substeps as f64;
+        self.dem.dt = h;
+        self.dem.refresh_forces();
+        let mut kicks = Kicks {
+            frozen: &mut self.frozen,
+            stencils: &mut self.stencils,
+            ids: &mut self.frozen_ids,
+            call: 0,
+            substeps,
+            h,
+        };
+        self.dem
+            .advance(substeps, &mut kicks)
+            .map_err(StepError::Parcels)
+    }
+
+    /// (3) The exchange as a constant source of the gas step, deposited with the stencils
+    /// of tⁿ where the drag was evaluated, into the gas's own source arrays (taken out for
+    /// the filling, so nothing is allocated per step). Returns ε^{n+1} when the energy
+    /// nozzling is the P dε/dt form, which needs it.
+    fn fill_exchange(&mut self, dt: f64) -> Option<Vec<f64>> {
         let grid = self.gas.grid().clone();
         let volume = grid.cell_volume();
         let mut sources = std::mem::replace(self.gas.sources_mut(), Sources::zeros(0));
@@ -599,6 +621,32 @@ impl<const D: usize> CoupledSimulation<D> {
             step_work += f.work;
             step_pressure_work += f.pressure_work;
         }
+        let mut nozzling = self.to_source_densities(&mut sources, &grid, dt);
+        let inv_dt = 1.0 / dt;
+        let eps_new = self.options.pdv.then(|| {
+            let eps_new = self.deposit();
+            // the gas still holds εⁿ until set_porosity
+            let prim = self.gas.primitives();
+            let eps_old = &self.gas.porosity().eps;
+            for c in grid.interior_indices() {
+                let source = -prim.p[c] * (eps_new[c] - eps_old[c]) * inv_dt;
+                sources.energy[c] += source;
+                nozzling += source;
+            }
+            eps_new
+        });
+        self.transfers.drag_work += step_work;
+        self.transfers.pressure_work += step_pressure_work;
+        self.transfers.nozzling += nozzling * volume * dt * self.depth;
+        *self.gas.sources_mut() = sources;
+        eps_new
+    }
+
+    /// Turns the deposited impulses and work into rates per unit volume (the 2D
+    /// normalisation by (1 − ε)ρ_p/Σm, else 1/V_c) and, for the paper's nozzling form, sets
+    /// the cells' mean parcel velocity ū_p; returns Σ P ū_p·∇ε over the cells.
+    fn to_source_densities(&self, sources: &mut Sources<D>, grid: &Grid<D>, dt: f64) -> f64 {
+        let volume = grid.cell_volume();
         let normalise = D == 2 && self.options.normalise;
         let rho_p = self.options.particle_density;
         let inv_dt = 1.0 / dt;
@@ -628,37 +676,7 @@ impl<const D: usize> CoupledSimulation<D> {
                 }
             }
         }
-        let eps_new = if self.options.pdv {
-            let eps_new = self.deposit();
-            // the gas still holds εⁿ until set_porosity below
-            let prim = self.gas.primitives();
-            let eps_old = &self.gas.porosity().eps;
-            for c in grid.interior_indices() {
-                let source = -prim.p[c] * (eps_new[c] - eps_old[c]) * inv_dt;
-                sources.energy[c] += source;
-                nozzling += source;
-            }
-            Some(eps_new)
-        } else {
-            None
-        };
-        self.transfers.drag_work += step_work;
-        self.transfers.pressure_work += step_pressure_work;
-        self.transfers.nozzling += nozzling * volume * dt * self.depth;
-        *self.gas.sources_mut() = sources;
-        let gas_start = Instant::now();
-        self.gas.step(dt).map_err(StepError::Gas)?;
-        let deposit_start = Instant::now();
-        // (1) of the next step: deposit at t^{n+1}
-        let eps = match eps_new {
-            Some(eps) => eps,
-            None => self.deposit(),
-        };
-        let result = self.gas.set_porosity(eps).map_err(StepError::Gas);
-        self.timing.gas += (deposit_start - gas_start).as_secs_f64();
-        self.timing.coupling +=
-            (gas_start - exchange_start).as_secs_f64() + deposit_start.elapsed().as_secs_f64();
-        result
+        nozzling
     }
 
     /// The state of the run for a checkpoint, at a gas-step boundary (after

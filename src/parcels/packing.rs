@@ -255,69 +255,10 @@ pub fn pack<const D: usize>(spec: &PackingSpec<D>) -> Result<Packing<D>, Packing
     let mut random = Random::new(spec.seed, STREAM_PACKING);
     let diameters = draw_diameters(spec, &mut random);
     let start = START_FRACTION[D.clamp(1, 3) - 1];
-    let mut scale = (start / spec.phi_target).powf(1.0 / D as f64).min(1.0);
+    let scale = (start / spec.phi_target).powf(1.0 / D as f64).min(1.0);
     let positions = place(spec, &diameters, scale, &mut random);
-
-    let mut parcels = Parcels::new();
-    for (x, &d) in positions.iter().zip(&diameters) {
-        parcels.push(
-            *x,
-            [0.0; D],
-            d,
-            spec.mass_model.mass(d, spec.rho_p),
-            spec.particle_diameter,
-        );
-    }
-    let law = ContactLaw::new(spec.stiffness, RELAX_RESTITUTION);
-    let t_c = smallest_contact_time(&parcels.mass, &law);
-    let domain = Domain::with_walls(spec.extent, spec.periodic);
-    // Built at full size so the cells fit the grown parcels; then shrunk to the start.
-    let mut simulation = Simulation::new(
-        parcels,
-        domain,
-        law,
-        RELAX_DT_FRACTION * t_c,
-        0.1 * spec.d_min,
-    );
-    set_scale(&mut simulation, &diameters, scale);
-    simulation.rebuild();
-    let mut damping = ViscousDamping { rate: 0.2 / t_c };
-
-    let tolerance = spec.max_overlap_rel;
-    let growth_steps = (1.0 - scale) / GROWTH_PER_STEP;
-    let max_steps = (MAX_STEPS_FACTOR * growth_steps).max(20_000.0) as u64;
-    let mut full_size_at = None;
-    loop {
-        simulation
-            .advance(STEPS_PER_GROWTH, &mut damping)
-            .map_err(PackingError::Unstable)?;
-        if scale < 1.0 {
-            if simulation.max_overlap_rel < GROWTH_GATE * tolerance {
-                let next = (scale + STEPS_PER_GROWTH as f64 * GROWTH_PER_STEP).min(1.0);
-                set_scale(&mut simulation, &diameters, next);
-                simulation.note_gap_change(spec.d_max * (next - scale));
-                scale = next;
-            }
-        } else {
-            let since = *full_size_at.get_or_insert(simulation.steps);
-            let relaxed = simulation.max_overlap_rel <= 0.5 * tolerance;
-            if relaxed
-                || (simulation.steps - since >= FINAL_RELAX_STEPS
-                    && simulation.max_overlap_rel <= tolerance)
-            {
-                break;
-            }
-        }
-        if simulation.steps >= max_steps {
-            return Err(PackingError::Unreachable {
-                phi_target: spec.phi_target,
-                tolerance,
-                steps: simulation.steps,
-                scale,
-                max_overlap_rel: simulation.max_overlap_rel,
-            });
-        }
-    }
+    let (mut simulation, t_c) = shrunk_simulation(spec, &positions, &diameters, scale);
+    grow(spec, &mut simulation, &diameters, scale, t_c)?;
     let steps = simulation.steps;
     let max_overlap_rel = simulation.max_overlap_rel;
     let Simulation {
@@ -341,6 +282,86 @@ pub fn pack<const D: usize>(spec: &PackingSpec<D>) -> Result<Packing<D>, Packing
         max_overlap_rel,
         steps,
     })
+}
+
+/// The DEM of the placed parcels, built at full size so the cells fit the grown parcels,
+/// then shrunk to `scale`; and the smallest contact time t_c of its relaxation law.
+fn shrunk_simulation<const D: usize>(
+    spec: &PackingSpec<D>,
+    positions: &[[f64; D]],
+    diameters: &[f64],
+    scale: f64,
+) -> (Simulation<D>, f64) {
+    let mut parcels = Parcels::new();
+    for (x, &d) in positions.iter().zip(diameters) {
+        parcels.push(
+            *x,
+            [0.0; D],
+            d,
+            spec.mass_model.mass(d, spec.rho_p),
+            spec.particle_diameter,
+        );
+    }
+    let law = ContactLaw::new(spec.stiffness, RELAX_RESTITUTION);
+    let t_c = smallest_contact_time(&parcels.mass, &law);
+    let domain = Domain::with_walls(spec.extent, spec.periodic);
+    let mut simulation = Simulation::new(
+        parcels,
+        domain,
+        law,
+        RELAX_DT_FRACTION * t_c,
+        0.1 * spec.d_min,
+    );
+    set_scale(&mut simulation, diameters, scale);
+    simulation.rebuild();
+    (simulation, t_c)
+}
+
+/// Grows the parcels from `scale` to full size under damped DEM, a step of growth
+/// whenever the overlaps are small, then relaxes until they are within the tolerance.
+fn grow<const D: usize>(
+    spec: &PackingSpec<D>,
+    simulation: &mut Simulation<D>,
+    diameters: &[f64],
+    mut scale: f64,
+    t_c: f64,
+) -> Result<(), PackingError> {
+    let mut damping = ViscousDamping { rate: 0.2 / t_c };
+    let tolerance = spec.max_overlap_rel;
+    let growth_steps = (1.0 - scale) / GROWTH_PER_STEP;
+    let max_steps = (MAX_STEPS_FACTOR * growth_steps).max(20_000.0) as u64;
+    let mut full_size_at = None;
+    loop {
+        simulation
+            .advance(STEPS_PER_GROWTH, &mut damping)
+            .map_err(PackingError::Unstable)?;
+        if scale < 1.0 {
+            if simulation.max_overlap_rel < GROWTH_GATE * tolerance {
+                let next = (scale + STEPS_PER_GROWTH as f64 * GROWTH_PER_STEP).min(1.0);
+                set_scale(simulation, diameters, next);
+                simulation.note_gap_change(spec.d_max * (next - scale));
+                scale = next;
+            }
+        } else {
+            let since = *full_size_at.get_or_insert(simulation.steps);
+            let relaxed = simulation.max_overlap_rel <= 0.5 * tolerance;
+            if relaxed
+                || (simulation.steps - since >= FINAL_RELAX_STEPS
+                    && simulation.max_overlap_rel <= tolerance)
+            {
+                return Ok(());
+            }
+        }
+        if simulation.steps >= max_steps {
+            return Err(PackingError::Unreachable {
+                phi_target: spec.phi_target,
+                tolerance,
+                steps: simulation.steps,
+                scale,
+                max_overlap_rel: simulation.max_overlap_rel,
+            });
+        }
+    }
 }
 
 /// Sets every parcel's diameter to `scale` × its final diameter (indexed by id).
