@@ -1,4 +1,4 @@
-//! DEM time loop of the benchmark boxes (SPEC §3.2; figures in docs/performance.md):
+//! DEM time loop of the benchmark boxes (docs/physics.md §3.2; figures in docs/performance.md):
 //! parcel-steps per second on 1 and 2 threads, 15,000 and 60,000 discs.
 //!
 //! cargo bench --bench dem

@@ -1,4 +1,4 @@
-//! Whole runs of the single-phase model (SPEC §2), the figures in docs/performance.md.
+//! Whole runs of the single-phase model (docs/physics.md §2), the figures in docs/performance.md.
 //!
 //! cargo bench --bench infiltration
 

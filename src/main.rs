@@ -12,7 +12,7 @@ use shockbed::drivers::{RunContext, restart_case, run_case};
 use shockbed::theory::{self, PaperConstants, TheoryInputs, TheoryRow};
 
 /// Shock waves driving gas through granular media: closed-form theory, the single-phase
-/// infiltration model, and (coming) CMP-PIC.
+/// infiltration model, and CMP-PIC (gas and DEM parcels coupled four-way).
 #[derive(Parser)]
 #[command(version, about, long_about = None, after_help = "Examples:\n  shockbed run\n  shockbed run --case infiltration/C-1.56-0.65 --set numerics.scheme=implicit --set numerics.dt=1e-5\n  shockbed show-case infiltration/C-1.56-0.5 > my.toml && shockbed run my.toml --out out/my\n  shockbed run --case cmp-pic/C-1.56-0.5-quick --out out/q && shockbed run --restart out/q --set time.t_end=4e-3 --out out/q-longer\n  shockbed theory --all --format csv\n  shockbed sweep --model infiltration --over table1 --out out/sweep")]
 struct Cli {
@@ -49,7 +49,7 @@ enum Command {
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
     },
-    /// The closed-form relations of SPEC §1 (Eqs 13-16, 20, 21, 23-26).
+    /// The closed-form relations of the theory (Eqs 13-16, 20, 21, 23-26).
     Theory {
         /// A Table 1 case (C-1.56-0.5) or a built-in infiltration case.
         #[arg(long, conflicts_with = "all")]

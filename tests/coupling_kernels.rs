@@ -1,4 +1,4 @@
-//! CMP-PIC coupling kernels (SPEC §3.3): cloud-in-cell weights, deposition, smoothing, the
+//! CMP-PIC coupling kernels (docs/physics.md §3.3): cloud-in-cell weights, deposition, smoothing, the
 //! cell-centre pressure gradient, and the drag laws of Eqs 4-7 against closed forms
 //! computed independently here.
 
@@ -452,7 +452,7 @@ fn relative(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs()
 }
 
-/// SPEC §3.3: for ε < 0.8, (1−ε)ρ_p D of Di Felice-Ergun equals Gidaspow's Ergun
+/// docs/physics.md §3.3: for ε < 0.8, (1−ε)ρ_p D of Di Felice-Ergun equals Gidaspow's Ergun
 /// β = 150 (1−ε)²μ/(ε d_p²) + 1.75 (1−ε)ρ_f|Δu|/d_p within 4e-4, relative to β. The bound is
 /// reached at Re = 0 (18·8.33 = 149.94 = 150·(1 − 4e-4)), so it holds to round-off only.
 #[test]
@@ -568,7 +568,7 @@ fn gidaspow_jumps_by_the_wen_yu_mismatch_at_eps_re_1000() {
 }
 
 /// Di Felice-Ergun as printed drops at Re = 1000 for ε ≥ 0.8 (Eq 6: 0.0183·1000 = 18.3
-/// against 1 + 0.167·1000^0.687 = 20.2), the −9.5 % of SPEC §3.3; ζ is continuous there.
+/// against 1 + 0.167·1000^0.687 = 20.2), the −9.5 % of docs/physics.md §3.3; ζ is continuous there.
 #[test]
 fn di_felice_drops_by_9_5_percent_at_re_1000() {
     for porosity in [0.8, 0.9, 1.0] {

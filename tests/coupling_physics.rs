@@ -1,4 +1,4 @@
-//! CMP-PIC against conservation laws and analytical limits (SPEC §3.3): the closed box, the
+//! CMP-PIC against conservation laws and analytical limits (docs/physics.md §3.3): the closed box, the
 //! bed at rest, a parcel relaxing in a stream, a shock through a frozen bed against the 1D
 //! gas solver, and the kinematics and momentum checks of the quick shock-tube case.
 
@@ -270,7 +270,7 @@ fn quick_shock_tube_meets_the_kinematics_and_momentum_checks() {
         let e = summary[check]["rel_error"].as_f64().unwrap();
         assert!(e.abs() < 0.1, "{check}: {}", summary[check]);
     }
-    // φ_comp stays below Table 1's 0.676 in 2D (SPEC §1) but the bed does compact
+    // φ_comp stays below Table 1's 0.676 in 2D (docs/physics.md §1) but the bed does compact
     let phi0 = summary["phi0_measured"].as_f64().unwrap();
     let phi_comp = summary["phi_comp_measured"].as_f64().unwrap();
     assert!(phi_comp > phi0 + 0.02, "φ0 {phi0}, φ_comp {phi_comp}");
@@ -282,7 +282,7 @@ fn gas_through_a_fixed_2d_bed_is_slowed_as_ergun_says_at_the_3d_porosity() {
     // fixed, gas moving at 1 m/s through it: with uniform ε and no pressure gradient the
     // momentum balance is ερ du/dt = −β(u) u with Ergun's β = a + b u at ε3D, so
     // u(t) = A u0 e^{−At} / (A + B u0 (1 − e^{−At})), A = a/(ερ), B = b/(ερ). This is the
-    // resistance a steady flow would meet: without SPEC §3.3's normalisation the 2D bed
+    // resistance a steady flow would meet: without docs/physics.md §3.3's normalisation the 2D bed
     // would be 1.3-1.8× too resistant.
     let case = cmp_pic(
         "validation/cmp-pic-closed-box",

@@ -135,7 +135,7 @@ fn entropy_wave_is_fifth_order() {
 fn porosity_at_rest_stays_at_rest() {
     let (s, out) = run("validation/porosity-at-rest", &[]);
     check_common(&s, &out);
-    // 2000 steps across ε 1 → 0.35; the naive scheme gives 172 m/s (SPEC §3.1); c0 = 346 m/s
+    // 2000 steps across ε 1 → 0.35; the naive scheme gives 172 m/s (docs/physics.md §3.1); c0 = 346 m/s
     assert!(num(&s, "max_speed") < 1e-12 * 346.0, "{s}");
 }
 

@@ -298,7 +298,7 @@ fn post_shock_state_satisfies_rankine_hugoniot() {
     assert!((ahead.rho * v1 - b.rho * v2).abs() < 1e-12 * ahead.rho * s);
     assert!((ahead.rho * v1 * v1 + ahead.p - b.rho * v2 * v2 - b.p).abs() < 1e-10 * b.p);
     assert!((e(&ahead, v1) - e(&b, v2)).abs() < 1e-10 * e(&ahead, v1).abs());
-    // SPEC §3.1: subsonic behind, M2 = 0.66 at Ms = 1.56.
+    // docs/physics.md §3.1: subsonic behind, M2 = 0.66 at Ms = 1.56.
     let m2 = b.u / AIR.sound_speed(b.rho, b.p);
     assert!((m2 - 0.66).abs() < 0.005, "{m2}");
 }

@@ -68,7 +68,7 @@ fn periodic_with_porosity_conserves_mass_and_energy() {
     assert!(rel(after.energy, before.energy) < 1e-14);
 }
 
-/// SPEC §3.1: uniform p and T at rest in any ε field stays at rest to round-off (the naive
+/// docs/physics.md §3.1: uniform p and T at rest in any ε field stays at rest to round-off (the naive
 /// scheme gives 172 m/s across 1 → 0.35); air at 1 bar, 298 K.
 #[test]
 fn gas_at_rest_in_a_porosity_jump_stays_at_rest() {

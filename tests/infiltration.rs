@@ -1,4 +1,4 @@
-//! SPEC §2: the single-phase infiltration model against Eq 24, the similarity solution, its
+//! docs/physics.md §2: the single-phase infiltration model against Eq 24, the similarity solution, its
 //! own implicit scheme, and the paper's misprinted sign.
 
 mod common;
@@ -233,7 +233,7 @@ fn an_unstable_explicit_step_is_refused_naming_the_limit() {
     };
     assert_eq!(invalid.key, "numerics.dt");
     assert!(invalid.allowed.contains("limit is numerics.dt <="), "{err}");
-    // The rigid column at M = 2.04 exceeds the limit at the paper's Δt (SPEC §2: r = 1.10).
+    // The rigid column at M = 2.04 exceeds the limit at the paper's Δt (docs/physics.md §2: r = 1.10).
     let err = run("infiltration/C-2.04-0.5", &[NO_PLOTS, "column.rigid=true"]).unwrap_err();
     assert!(
         err.to_string().contains("stability number r = 1.0"),

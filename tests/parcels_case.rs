@@ -94,7 +94,7 @@ fn disc_masses_collide_with_the_same_restitution() {
 /// Every `dem/pack-*` case (Table 1's φ0 up to 0.6: 0.625 and 0.65 lie above the jamming
 /// fraction of frictionless discs in 2D and are refused), on a 30 mm stretch of its column (the full 0.5 m ones are
 /// timed in docs/performance.md), reaches its 2D target within 0.005 with overlaps ≤ 1 %;
-/// the targets are SPEC §1's Eq. 21 images of the Table 1 φ0.
+/// the targets are docs/physics.md §1's Eq. 21 images of the Table 1 φ0.
 #[test]
 fn built_in_packings_hit_their_targets() {
     let spec_targets = [
@@ -131,7 +131,7 @@ fn built_in_packings_hit_their_targets() {
             .1;
         assert!(
             (target - expected).abs() < 6e-5,
-            "{name}: target {target} vs SPEC {expected}"
+            "{name}: target {target} vs Eq 21 {expected}"
         );
         let achieved = s["phi_achieved"].as_f64().expect("achieved");
         assert!(

@@ -1,4 +1,4 @@
-//! SPEC §1: the closed forms against Table 1, an independent Rankine-Hugoniot computation
+//! docs/physics.md §1: the closed forms against Table 1, an independent Rankine-Hugoniot computation
 //! and the jump conditions they come from.
 
 use shockbed::theory::{self, PaperConstants};
@@ -105,7 +105,7 @@ fn reflected_pressure_and_temperature_equal_the_rankine_hugoniot_state() {
             "M = {mach}: Eq 26 {eq26}, jump conditions {t5}"
         );
     }
-    // SPEC §1 quotes P5 = 6.28, 11.11, 16.01 bar.
+    // docs/physics.md §1 quotes P5 = 6.28, 11.11, 16.01 bar.
     for (mach, pascal) in [(1.56, 6.28e5), (1.83, 11.11e5), (2.04, 16.01e5)] {
         assert!((theory::reflected_pressure(mach, 1.4, 1e5) - pascal).abs() < 500.0);
     }

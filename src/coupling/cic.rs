@@ -1,5 +1,5 @@
 //! Cloud-in-cell (linear, bilinear, trilinear) weights between points and interior cells, and
-//! the conservative 1-2-1 smoothing pass (SPEC §3.3).
+//! the conservative 1-2-1 smoothing pass (docs/physics.md §3.3).
 
 use crate::gas::grid::{GHOST, Grid};
 
@@ -142,7 +142,7 @@ fn axis_neighbours<const D: usize>(
 }
 
 /// One 1-2-1 filter pass along every axis over the interior: f_i ← (f_{i−1} + 2 f_i + f_{i+1})/4
-/// (SPEC §3.3, optional smoothing of the deposited fields).
+/// (docs/physics.md §3.3, optional smoothing of the deposited fields).
 ///
 /// Periodic axes wrap; at the ends of a non-periodic axis the missing neighbour is the cell
 /// itself (reflection), so Σ_c f_c V_c is unchanged to round-off and nothing leaks. `field` is a

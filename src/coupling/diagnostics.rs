@@ -1,4 +1,4 @@
-//! CMP-PIC diagnostics (SPEC §3.5): span-averaged profiles, the upstream surface, the
+//! CMP-PIC diagnostics (docs/physics.md §3.5): span-averaged profiles, the upstream surface, the
 //! compaction front (tail, centre, head), u_comp, φ_comp, the plateau and the spikes, and
 //! the steady-window averages of a run.
 
@@ -146,7 +146,7 @@ pub struct Front {
 }
 
 impl Front {
-    /// The diagnostics of SPEC §3.5 from a span-averaged profile.
+    /// The diagnostics of docs/physics.md §3.5 from a span-averaged profile.
     pub fn of(profile: &Profile, s: &FrontSettings) -> Front {
         let x = &profile.x;
         let dx = x[1] - x[0];
@@ -186,7 +186,7 @@ impl Front {
         if u_comp <= s.velocity_floor {
             return front;
         }
-        // u_comp and the CF definition depend on each other: iterate (SPEC §3.5)
+        // u_comp and the CF definition depend on each other: iterate (docs/physics.md §3.5)
         for _ in 0..3 {
             let tail = profile.last_crossing(&profile.u_p, 0.95 * u_comp, behind);
             let mean = profile.mean_over(&profile.u_p, behind, tail);
@@ -231,7 +231,7 @@ pub struct Record {
     pub front: Front,
 }
 
-/// Averages over the steady window of a run (SPEC §3.5).
+/// Averages over the steady window of a run (docs/physics.md §3.5).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Steady {
     /// Start of the window: the first time after which w_CF stays within ±10 % of its

@@ -1,10 +1,10 @@
-//! The pressure gradient ∇P at cell centres (SPEC §3.3), read by the parcels' −∇P/ρ_p force (Eq. 8).
+//! The pressure gradient ∇P at cell centres (docs/physics.md §3.3), read by the parcels' −∇P/ρ_p force (Eq. 8).
 
 use super::cic::for_each_interior;
 use crate::gas::grid::Grid;
 
 /// ∂P/∂x_k at every interior cell centre, second-order central differences, one-sided
-/// (second-order, 3-point) at the ends of non-periodic axes; periodic axes wrap (SPEC §3.3).
+/// (second-order, 3-point) at the ends of non-periodic axes; periodic axes wrap (docs/physics.md §3.3).
 /// `p` and every `out[k]` are stored-cell arrays of `grid.padded_len()`; ghosts of `out` are left 0.
 ///
 /// Interior: (P_{i+1} − P_{i−1}) / (2Δx); first cell (−3P_0 + 4P_1 − P_2) / (2Δx), last cell

@@ -1,4 +1,4 @@
-//! CMP-PIC (SPEC §3.3-3.5): the coupling kernels (cloud-in-cell weights, drag laws, the
+//! CMP-PIC (docs/physics.md §3.3-3.5): the coupling kernels (cloud-in-cell weights, drag laws, the
 //! pressure gradient), the coupled stepper that drives the gas solver and the DEM, the
 //! shock-tube set-up, its diagnostics and the `model = "cmp-pic"` driver.
 //!

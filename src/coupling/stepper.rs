@@ -1,4 +1,4 @@
-//! The CMP-PIC stepper (SPEC §3.3): one gas step = deposit, DEM sub-cycles against the
+//! The CMP-PIC stepper (docs/physics.md §3.3): one gas step = deposit, DEM sub-cycles against the
 //! gas at tⁿ, then SSP-RK3 of the gas with the accumulated exchange as a constant source.
 //!
 //! Within a gas step each parcel's cloud-in-cell stencil, interpolated gas state, drag
@@ -33,7 +33,7 @@ use super::gradient::central_gradient;
 pub enum PorosityMap {
     /// ε = 1 − φ.
     Identity,
-    /// Eq. 21 with its knee ε_k (SPEC §1): 2D area porosity → 3D-equivalent porosity.
+    /// Eq. 21 with its knee ε_k (docs/physics.md §1): 2D area porosity → 3D-equivalent porosity.
     Eq21 {
         /// ε_k.
         knee: f64,
@@ -51,7 +51,7 @@ impl PorosityMap {
     }
 }
 
-/// The coupling choices of a run (`[coupling]`, SPEC §3.3).
+/// The coupling choices of a run (`[coupling]`, docs/physics.md §3.3).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CouplingOptions {
     /// The drag law.
@@ -73,7 +73,7 @@ pub struct CouplingOptions {
     /// Floor of ε.
     pub min_porosity: f64,
     /// In 2D, scale the gas's share of the exchange by the 3D-equivalent solid fraction
-    /// (SPEC §3.3); off in 3D where the two forms coincide.
+    /// (docs/physics.md §3.3); off in 3D where the two forms coincide.
     pub normalise: bool,
     /// Gas viscosity μ (Pa s).
     pub viscosity: f64,
@@ -230,7 +230,7 @@ pub struct CoupledSimulation<const D: usize> {
     parcel_mass: Vec<f64>,
     /// Σ_i w_ic m_i u_i (kg m/s).
     parcel_momentum: [Vec<f64>; D],
-    /// Gas depth the parcels' mass stands for in 2D (m); 1 in 3D (SPEC §3.3 normalisation).
+    /// Gas depth the parcels' mass stands for in 2D (m); 1 in 3D (docs/physics.md §3.3 normalisation).
     depth: f64,
     /// What each parcel carries through the gas step, in the storage order of `frozen_ids`.
     frozen: Vec<Frozen<D>>,

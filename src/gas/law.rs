@@ -83,7 +83,7 @@ impl<const D: usize> Mul<f64> for Conserved<D> {
     }
 }
 
-/// The Euler equations of an ideal gas (SPEC §3.1 with ε = 1; the solver multiplies by ε).
+/// The Euler equations of an ideal gas (docs/physics.md §3.1 with ε = 1; the solver multiplies by ε).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Euler {
     /// Equation of state.

@@ -1,4 +1,4 @@
-//! The compressible volume-averaged gas solver (SPEC §3.1): WENO5 + HLL/HLLC + SSP-RK3 in 1D-3D.
+//! The compressible volume-averaged gas solver (docs/physics.md §3.1): WENO5 + HLL/HLLC + SSP-RK3 in 1D-3D.
 
 pub mod boundary;
 pub mod eos;

@@ -1,4 +1,4 @@
-//! The porosity field ε with the shared face values that make the scheme well balanced (SPEC §3.1).
+//! The porosity field ε with the shared face values that make the scheme well balanced (docs/physics.md §3.1).
 
 use super::boundary::Boundaries;
 use super::grid::Grid;

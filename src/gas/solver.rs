@@ -73,7 +73,7 @@ macro_rules! context {
     };
 }
 
-/// The compressible volume-averaged gas on a `D`-dimensional grid (SPEC §3.1).
+/// The compressible volume-averaged gas on a `D`-dimensional grid (docs/physics.md §3.1).
 pub struct Solver<const D: usize> {
     grid: Grid<D>,
     law: Euler,
@@ -202,7 +202,7 @@ impl<const D: usize> Solver<D> {
     }
 
     /// Replaces the porosity (interior of a stored-cell array), keeping (ερ, ερu, ερE) so gas
-    /// mass stays exactly conserved; primitives are recomputed (SPEC §3.1).
+    /// mass stays exactly conserved; primitives are recomputed (docs/physics.md §3.1).
     pub fn set_porosity(&mut self, eps: Vec<f64>) -> Result<(), NonPhysical> {
         self.porosity = Porosity::from_cells(&self.grid, &self.boundaries, eps);
         self.refresh_primitives()

@@ -1,12 +1,12 @@
-//! Source-term hooks through which CMP-PIC adds the interphase exchange (SPEC §3.3).
+//! Source-term hooks through which CMP-PIC adds the interphase exchange (docs/physics.md §3.3).
 
 /// Per-cell sources added to the right-hand side in every SSP-RK3 stage, stored-cell indexed.
 ///
-/// The nozzling terms of SPEC §3.1 are built in: momentum `p ∇ε` always, energy
+/// The nozzling terms of docs/physics.md §3.1 are built in: momentum `p ∇ε` always, energy
 /// `p ū_p·∇ε` with the parcel velocity `particle_velocity` (zero without parcels).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Sources<const D: usize> {
-    /// Momentum source per axis (N/m³): the exchange `S_m` of SPEC §3.3.
+    /// Momentum source per axis (N/m³): the exchange `S_m` of docs/physics.md §3.3.
     pub momentum: [Vec<f64>; D],
     /// Energy source (W/m³): the exchange `S_E`, or the `"pdv"` compaction work.
     pub energy: Vec<f64>,

@@ -1,4 +1,4 @@
-//! Normal linear spring-dashpot contact (SPEC §3.2, the paper's Eqs 9-11 as corrected).
+//! Normal linear spring-dashpot contact (docs/physics.md §3.2, the paper's Eqs 9-11 as corrected).
 
 use std::f64::consts::PI;
 
@@ -6,7 +6,7 @@ use std::f64::consts::PI;
 /// γ_n = −2 ln(e_p) sqrt(m* k_n)/sqrt(π² + ln² e_p), so that an isolated collision
 /// rebounds with restitution e_p exactly (no tension clipping, [`ContactLaw::new`]); or, with
 /// [`ContactLaw::without_tension`], the force clipped at F ≥ 0 and γ_n calibrated so that
-/// the clipped collision rebounds with e_p (SPEC §3.2's `contact.no_tension`).
+/// the clipped collision rebounds with e_p (docs/physics.md §3.2's `contact.no_tension`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ContactLaw {
     /// Normal stiffness k_n (N/m).
@@ -159,7 +159,7 @@ mod tests {
         assert!(free.normal_force(1e-6, 10.0, 1e-6) < 0.0, "a pull is kept");
     }
 
-    /// SPEC §3.2: t_c = 1.37e-7 s for two 400 µm glass spheres at k_n = 2.25e7, e = 0.6.
+    /// docs/physics.md §3.2: t_c = 1.37e-7 s for two 400 µm glass spheres at k_n = 2.25e7, e = 0.6.
     #[test]
     fn contact_time_of_the_smallest_pair() {
         let m = 2500.0 * PI * 4e-4f64.powi(3) / 6.0;

@@ -1,4 +1,4 @@
-//! DEM parcels (SPEC §3.2): store, contact law, walls, neighbour search, Verlet stepper, packing, Voronoi.
+//! DEM parcels (docs/physics.md §3.2): store, contact law, walls, neighbour search, Verlet stepper, packing, Voronoi.
 //!
 //! One source for 2D and 3D: every type carries the dimension as a const generic `D`
 //! and vectors are `[f64; D]`. The solver stands alone (`model = "dem"`); CMP-PIC drives

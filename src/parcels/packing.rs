@@ -57,7 +57,7 @@ pub struct PackingSpec<const D: usize> {
 }
 
 impl<const D: usize> PackingSpec<D> {
-    /// The paper's parcels (SPEC §3.2): glass spheres of diameters uniform in
+    /// The paper's parcels (docs/physics.md §3.2): glass spheres of diameters uniform in
     /// [400, 750] µm, ρ_p = 2500 kg/m³, d_p = 100 µm, k_n = 2.25e7 N/m, overlaps ≤ 1 %.
     pub fn paper_parcels(
         extent: [f64; D],

@@ -334,7 +334,7 @@ pub(super) fn transverse_divergence<const D: usize, R: Reconstruction, S: Rieman
     std::mem::swap(&mut scratch.upper, carry);
 }
 
-/// Adds the nozzling term P ∇ε to the row's momentum (SPEC §3.1), with the same face values as
+/// Adds the nozzling term P ∇ε to the row's momentum (docs/physics.md §3.1), with the same face values as
 /// the fluxes, and the interphase sources when there are any: S_m to the momentum, S_e and
 /// P u_p · ∇ε to the energy.
 #[inline(always)]
