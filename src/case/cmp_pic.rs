@@ -10,7 +10,8 @@ use super::common::GasProperties;
 use super::dem::{self, Contact, DemCase, PackingTable, ParcelTable};
 use super::gas::{ReconstructionName, RiemannName};
 use super::{Invalid, Validate, num, require_open, require_positive};
-use crate::gas::solver::MIN_CELLS;
+use crate::coupling::DragKind;
+use crate::gas::MIN_CELLS;
 use crate::theory;
 
 /// A complete CMP-PIC case; every table has the documented defaults (C-1.56-0.5-quick).
@@ -161,18 +162,6 @@ impl Default for Numerics {
     }
 }
 
-/// `coupling.drag_law`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum DragLawName {
-    /// Di Felice + Ergun, Eqs 4-7 as printed.
-    DiFeliceErgun,
-    /// Stokes drag of an isolated sphere.
-    Stokes,
-    /// Ergun below ε = 0.8, Wen-Yu above.
-    Gidaspow,
-}
-
 /// `coupling.drag`: how the exchange is integrated over a gas step.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -209,7 +198,8 @@ pub enum PorosityMap {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Coupling {
-    pub drag_law: DragLawName,
+    /// `coupling.drag_law`: the drag coefficient's law.
+    pub drag_law: DragKind,
     pub drag: DragIntegration,
     pub energy_nozzling: EnergyNozzling,
     pub porosity_map: PorosityMap,
@@ -226,7 +216,7 @@ pub struct Coupling {
 impl Default for Coupling {
     fn default() -> Self {
         Coupling {
-            drag_law: DragLawName::DiFeliceErgun,
+            drag_law: DragKind::DiFeliceErgun,
             drag: DragIntegration::Explicit,
             energy_nozzling: EnergyNozzling::Paper,
             porosity_map: PorosityMap::Eq21,

@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize, Serializer};
 
 use super::common::GasProperties;
 use super::{Invalid, Validate, require_positive};
-use crate::gas::solver::MIN_CELLS;
+use crate::gas::MIN_CELLS;
 
 /// A complete gas case; every table has the documented defaults (Sod's shock tube in air).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

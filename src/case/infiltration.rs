@@ -4,6 +4,7 @@ use serde::{Deserialize, Serialize};
 
 use super::common::GasProperties;
 use super::{Invalid, Validate, num, require_open, require_positive};
+use crate::infiltration::Scheme;
 
 /// A complete infiltration case; every table has the documented defaults (Appendix A, C-1.56-0.5).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -90,16 +91,6 @@ impl Default for Front {
     fn default() -> Self {
         Front { width: 1.53e-3 }
     }
-}
-
-/// Time integration scheme of the infiltration equation.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Scheme {
-    /// Appendix A: forward Euler, central differences; Δt limited by stability.
-    Explicit,
-    /// Backward Euler with Newton iterations: stable at any Δt.
-    Implicit,
 }
 
 /// Sign of the particle-advection term of Eq. 12.

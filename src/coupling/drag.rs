@@ -3,6 +3,8 @@
 //! Every law is written as D = 18μ/(ρ_p d_p²) · F(ε, Re_p), the Stokes rate times a
 //! dimensionless correction, so each is finite at zero slip (Re_p → 0) and at ε = 1.
 
+use serde::{Deserialize, Serialize};
+
 /// Porosity below which the dense (Ergun) branch applies, in Di Felice-Ergun and in Gidaspow.
 pub const DENSE_POROSITY: f64 = 0.8;
 
@@ -137,8 +139,10 @@ impl DragLaw for Gidaspow {
     }
 }
 
-/// The law a case selects (static dispatch; `coupling.drag_law` in case files).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+/// The law a case selects (static dispatch; `coupling.drag_law` in case files, spelt
+/// `"di-felice-ergun"`, `"stokes"`, `"gidaspow"`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum DragKind {
     /// [`DiFeliceErgun`], the paper's law (default).
     #[default]

@@ -1,7 +1,7 @@
 //! Builds a coupled simulation from a validated `model = "cmp-pic"` case (SPEC §3.4).
 
 use crate::case::cmp_pic::{
-    Arrangement, CmpPicCase, DragIntegration, DragLawName, EndKind, EnergyNozzling, GasStart,
+    Arrangement, CmpPicCase, DragIntegration, EndKind, EnergyNozzling, GasStart,
     PorosityMap as MapName,
 };
 use crate::error::{Error, Result};
@@ -12,7 +12,6 @@ use crate::parcels::store::MassModel;
 use crate::parcels::verlet::smallest_contact_time;
 use crate::parcels::{ContactLaw, Domain, NoExternal, Parcels, Simulation};
 
-use super::drag::DragKind;
 use super::stepper::{CoupledSimulation, CouplingOptions, PorosityMap, StepError};
 
 /// The ideal gas of a case.
@@ -204,11 +203,7 @@ pub fn gas_solver<const D: usize>(case: &CmpPicCase) -> Result<Solver<D>> {
 pub fn options(case: &CmpPicCase, dem_dt: f64) -> CouplingOptions {
     let k = &case.coupling;
     CouplingOptions {
-        drag_law: match k.drag_law {
-            DragLawName::DiFeliceErgun => DragKind::DiFeliceErgun,
-            DragLawName::Stokes => DragKind::Stokes,
-            DragLawName::Gidaspow => DragKind::Gidaspow,
-        },
+        drag_law: k.drag_law,
         implicit_drag: k.drag == DragIntegration::Implicit,
         drag: k.drag != DragIntegration::Off,
         frozen_bed: k.frozen_bed,

@@ -24,6 +24,7 @@ pub use initial::{Initial, Slab, post_shock};
 pub use law::{ConservationLaw, Conserved, Euler, Primitive};
 pub use porosity::Porosity;
 pub use profile::Profile;
+pub use solver::MIN_CELLS;
 pub use solver::{
     NonPhysical, Numerics, Outflow, ReconstructionKind, RiemannKind, Scales, Solver, Totals,
 };

@@ -15,4 +15,4 @@ pub mod similarity;
 pub mod simulation;
 
 pub use problem::Problem;
-pub use simulation::Simulation;
+pub use simulation::{Scheme, Simulation};

@@ -5,8 +5,8 @@ use std::time::Instant;
 
 use serde_json::{Map, Value};
 
+use super::Scheme;
 use crate::case::InfiltrationCase;
-use crate::case::infiltration::Scheme;
 use crate::error::Result;
 use crate::output::csv::CsvWriter;
 use crate::output::plot::{self, Chart, Series, Style};

@@ -1,6 +1,8 @@
 //! The time loop of the infiltration model: state, scheme choice, stability control.
 
-use crate::case::infiltration::{Numerics, Scheme};
+use serde::{Deserialize, Serialize};
+
+use crate::case::infiltration::Numerics;
 use crate::case::{CaseError, Invalid};
 use crate::error::{Error, Result};
 
@@ -11,6 +13,16 @@ use super::{explicit, implicit};
 /// Steps between samples of the stability number for `max_stability` (every step is still
 /// checked against the limit).
 const STABILITY_SAMPLE: u64 = 64;
+
+/// Time integration scheme of the infiltration equation (`numerics.scheme` in case files).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Scheme {
+    /// Appendix A: forward Euler, central differences; Δt limited by stability.
+    Explicit,
+    /// Backward Euler with Newton iterations: stable at any Δt.
+    Implicit,
+}
 
 /// Pressure on the nodes at time `t`, and what it takes to advance it.
 #[derive(Debug, Clone)]
