@@ -1,125 +1,81 @@
 //! The schema of `model = "cmp-pic"` (SPEC §3): the gas and the parcels coupled four-way.
 //!
-//! The column, parcel, contact and packing tables are the DEM model's, with the same keys
-//! and the same checks (a CMP-PIC case validates the DEM case it packs); the numerics add
-//! the gas solver's choices to the DEM's; `[coupling]` holds the choices of SPEC §3.3.
+//! The bed's tables are the DEM model's ([`super::bed`]) with two more column keys, checked
+//! the same way; `[shock]` and `[numerics]` are the shared tables with this model's keys
+//! (the shock's offset; the gas solver's and the DEM's numerics); `[coupling]` holds the
+//! choices of SPEC §3.3.
 
 use serde::{Deserialize, Serialize};
 
-use super::common::GasProperties;
-use super::dem::{self, Contact, DemCase, PackingTable, ParcelTable};
-use super::gas::{ReconstructionName, RiemannName};
+use super::bed::{Bed, Column, ColumnModel, Contact, PackingTable, ParcelTable};
+use super::common::{GasProperties, Numerics, NumericsModel, Shock, ShockModel};
+use super::keys::Field;
 use super::{Invalid, Validate, num, require_open, require_positive};
 use crate::coupling::DragKind;
 use crate::gas::MIN_CELLS;
-use crate::theory;
 
 /// A complete CMP-PIC case; every table has the documented defaults (C-1.56-0.5-quick).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CmpPicCase {
+    /// The case's name (the output folder's, by default).
     pub name: String,
+    /// `"cmp-pic"`.
     pub model: String,
+    /// `[gas]`.
     #[serde(default)]
     pub gas: GasProperties,
+    /// `[shock]`.
     #[serde(default)]
-    pub shock: Shock,
+    pub shock: Shock<CmpPicCase>,
+    /// `[column]`: the granular column and the gas region upstream of it.
     #[serde(default)]
-    pub column: Column,
+    pub column: Column<CmpPicCase>,
+    /// `[parcels]`.
     #[serde(default)]
     pub parcels: ParcelTable,
+    /// `[contact]`.
     #[serde(default)]
     pub contact: Contact,
+    /// `[packing]`.
     #[serde(default)]
     pub packing: PackingTable,
+    /// `[grid]`.
     #[serde(default)]
     pub grid: GridTable,
+    /// `[numerics]`: the gas solver's and the DEM's keys.
     #[serde(default)]
-    pub numerics: Numerics,
+    pub numerics: Numerics<CmpPicCase>,
+    /// `[coupling]`.
     #[serde(default)]
     pub coupling: Coupling,
+    /// `[boundary]`.
     #[serde(default)]
     pub boundary: Boundary,
+    /// `[initial]`.
     #[serde(default)]
     pub initial: Initial,
+    /// `[time]`.
     #[serde(default)]
     pub time: Time,
+    /// `[output]`.
     #[serde(default)]
     pub output: Output,
 }
 
-/// `[shock]`: the incident shock and the measured face pressure that scales θ.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct Shock {
-    /// Mach number of the incident shock M_s.
-    pub mach: f64,
-    /// Table 1's measured pressure at the column face (bar), for θ and the Eq 14/15/24
-    /// predictions; Eq 16's P5 when absent.
-    #[serde(rename = "P_r_bar", skip_serializing_if = "Option::is_none")]
-    pub p_r_bar: Option<f64>,
-    /// Distance of the initial shock upstream of the column face (m).
-    pub offset: f64,
+impl ShockModel for CmpPicCase {
+    type Coupled<T: Field> = T;
 }
 
-impl Default for Shock {
-    fn default() -> Self {
-        Shock {
-            mach: 1.56,
-            p_r_bar: Some(6.03),
-            offset: 5e-3,
-        }
-    }
+impl ColumnModel for CmpPicCase {
+    type Coupled<T: Field> = T;
+    const LENGTH: f64 = 0.1;
+    const SPAN: f64 = 10e-3;
 }
 
-/// `[column]`: the granular column and the gas region upstream of it.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct Column {
-    /// 2 (discs in the plane) or 3 (spheres).
-    pub dimension: usize,
-    /// Column length L along x (m).
-    pub length: f64,
-    /// Gas region upstream of the column face (m).
-    pub upstream: f64,
-    /// Width across, periodic: `[y]` in 2D, `[y, z]` in 3D (m).
-    pub span: Vec<f64>,
-    /// 3D-equivalent solid fraction φ0; in 2D the packing target is Eq. 21's image of it.
-    pub phi0: f64,
-    /// Explicit 2D area fraction target instead of the Eq. 21 image of `phi0`.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub phi_2d: Option<f64>,
-    /// Table 1's compacted fraction φc (3D), for the predictions beside the measured φ_comp.
-    pub phi_comp: f64,
-    /// Smallest parcel diameter (m).
-    pub d_min: f64,
-    /// Largest parcel diameter (m); diameters are uniform in [d_min, d_max].
-    pub d_max: f64,
-    /// Real particle diameter d_p (m), used by drag.
-    pub d_p: f64,
-    /// Material density ρ_p (kg/m³).
-    pub rho_p: f64,
-    /// Knee ε_k of the 2D → 3D porosity map (SPEC §1).
-    pub knee: f64,
-}
-
-impl Default for Column {
-    fn default() -> Self {
-        Column {
-            dimension: 2,
-            length: 0.1,
-            upstream: 0.02,
-            span: vec![10e-3],
-            phi0: 0.5,
-            phi_2d: None,
-            phi_comp: 0.676,
-            d_min: 400e-6,
-            d_max: 750e-6,
-            d_p: 100e-6,
-            rho_p: 2500.0,
-            knee: theory::DEFAULT_KNEE_2D,
-        }
-    }
+impl NumericsModel for CmpPicCase {
+    type Gas<T: Field> = T;
+    type Dem<T: Field> = T;
 }
 
 /// `[grid]`: square (cubic) gas cells.
@@ -133,32 +89,6 @@ pub struct GridTable {
 impl Default for GridTable {
     fn default() -> Self {
         GridTable { dx: 1e-3 }
-    }
-}
-
-/// `[numerics]`: the gas solver's and the DEM's choices.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct Numerics {
-    pub reconstruction: ReconstructionName,
-    pub riemann: RiemannName,
-    /// Courant number of the gas step in (0, 1].
-    pub cfl: f64,
-    /// Δt_DEM = dt_fraction × t_c of the lightest pair present.
-    pub dt_fraction: f64,
-    /// Neighbour-list skin (m).
-    pub skin: f64,
-}
-
-impl Default for Numerics {
-    fn default() -> Self {
-        Numerics {
-            reconstruction: ReconstructionName::Weno5,
-            riemann: RiemannName::Hll,
-            cfl: 0.5,
-            dt_fraction: 0.05,
-            skin: 100e-6,
-        }
     }
 }
 
@@ -368,10 +298,7 @@ impl Default for Output {
 impl CmpPicCase {
     /// Table 1's (or Eq 16's) face pressure P_r (Pa).
     pub fn p_r(&self) -> f64 {
-        self.shock.p_r_bar.map_or_else(
-            || theory::reflected_pressure(self.shock.mach, self.gas.gamma, self.gas.p0),
-            |bar| bar * 1e5,
-        )
+        self.shock.face_pressure(&self.gas)
     }
 
     /// x of the column's initial face (m).
@@ -389,46 +316,17 @@ impl CmpPicCase {
         self.boundary.upstream == EndKind::Periodic
     }
 
-    /// The DEM case that packs this column (same keys, same checks).
-    pub fn dem_case(&self) -> DemCase {
-        let c = &self.column;
-        DemCase {
-            name: self.name.clone(),
-            model: "dem".into(),
-            column: dem::Column {
-                dimension: c.dimension,
-                length: c.length,
-                span: c.span.clone(),
-                phi0: c.phi0,
-                phi_2d: c.phi_2d,
-                d_min: c.d_min,
-                d_max: c.d_max,
-                d_p: c.d_p,
-                rho_p: c.rho_p,
-                knee: c.knee,
-            },
-            parcels: self.parcels.clone(),
-            contact: self.contact.clone(),
-            numerics: dem::Numerics {
-                dt_fraction: self.numerics.dt_fraction,
-                skin: self.numerics.skin,
-            },
-            packing: self.packing.clone(),
-            boundary: dem::Boundary {
-                x: if self.periodic_x() {
-                    dem::XBoundary::Periodic
-                } else {
-                    dem::XBoundary::Walls
-                },
-                piston_speed: 0.0,
-            },
-            initial: dem::Initial {
-                setup: dem::Setup::Packing,
-                speed: 0.0,
-                seed: self.initial.seed,
-            },
-            time: dem::Time::default(),
-            output: dem::Output::default(),
+    /// The tables of the bed: packed in the column's own box (x from 0 to
+    /// `column.length`, periodic along x in the closed box), seeded by `initial.seed`.
+    pub fn bed(&self) -> Bed<'_, CmpPicCase> {
+        Bed {
+            column: &self.column,
+            parcels: &self.parcels,
+            contact: &self.contact,
+            numerics: &self.numerics,
+            packing: &self.packing,
+            periodic_x: self.periodic_x(),
+            seed: self.initial.seed,
         }
     }
 
@@ -439,75 +337,10 @@ impl CmpPicCase {
         n.extend(self.column.span.iter().map(|s| (s / dx).round() as usize));
         n
     }
-}
 
-/// Whether `length` is a whole number of cells of width `dx` (to 1e-9 relative).
-fn divides(length: f64, dx: f64) -> bool {
-    let n = (length / dx).round();
-    n >= 1.0 && (n * dx - length).abs() <= 1e-9 * length
-}
-
-impl Validate for CmpPicCase {
-    fn validate(&self) -> Result<(), Invalid> {
-        if self.name.trim().is_empty() {
-            return Err(Invalid::new("name", "\"\"", "must not be empty"));
-        }
-        self.gas.validate()?;
-        let s = &self.shock;
-        if !(s.mach > 1.0 && s.mach.is_finite()) {
-            return Err(Invalid::new(
-                "shock.mach",
-                num(s.mach),
-                "must be above 1 (a shock)",
-            ));
-        }
-        if let Some(bar) = s.p_r_bar {
-            let p0_bar = self.gas.p0 / 1e5;
-            if !(bar > p0_bar && bar.is_finite()) {
-                return Err(Invalid::new(
-                    "shock.P_r_bar",
-                    num(bar),
-                    format!("must be above gas.P0 = {} bar", num(p0_bar)),
-                ));
-            }
-        }
-        let periodic = self.periodic_x();
-        if periodic != (self.boundary.downstream == EndKind::Periodic) {
-            return Err(Invalid::new(
-                "boundary.upstream",
-                format!("{:?}", self.boundary.upstream).to_lowercase(),
-                "periodic must be set on both boundary.upstream and boundary.downstream",
-            ));
-        }
-        if self.boundary.downstream == EndKind::Inflow {
-            return Err(Invalid::new(
-                "boundary.downstream",
-                "\"inflow\"",
-                "must be \"transmissive\" or \"periodic\" (inflow is for the upstream end)",
-            ));
-        }
-        let mut dem = self.dem_case();
-        if self.initial.parcels == Arrangement::Lattice {
-            dem.initial.setup = dem::Setup::Collision;
-            dem.initial.speed = 1.0;
-            dem.boundary.x = dem::XBoundary::Walls;
-        }
-        dem.validate()?;
+    /// The checks of `[grid]` against the column it divides.
+    fn validate_grid(&self) -> Result<(), Invalid> {
         let c = &self.column;
-        require_open("column.phi_comp", c.phi_comp, c.phi0, 1.0).map_err(|_| {
-            Invalid::new(
-                "column.phi_comp",
-                num(c.phi_comp),
-                format!("must lie between column.phi0 ({}) and 1", num(c.phi0)),
-            )
-        })?;
-        if !(c.upstream >= 0.0 && c.upstream.is_finite()) {
-            return Err(Invalid::new(
-                "column.upstream",
-                num(c.upstream),
-                "must be zero or positive",
-            ));
-        }
         let dx = self.grid.dx;
         require_positive("grid.dx", dx)?;
         if dx < c.d_max {
@@ -542,96 +375,180 @@ impl Validate for CmpPicCase {
                 ),
             ));
         }
+        Ok(())
+    }
+
+    /// The checks of how the gas starts: a shock in an open tube, ahead of the column; or
+    /// finite uniform velocities.
+    fn validate_start(&self) -> Result<(), Invalid> {
         if self.initial.gas == GasStart::Shock {
-            if periodic {
+            if self.periodic_x() {
                 return Err(Invalid::new(
                     "boundary.upstream",
                     "\"periodic\"",
                     "a shock tube needs open ends (\"transmissive\" or \"inflow\")",
                 ));
             }
-            if !(s.offset > 0.0 && s.offset < c.upstream) {
+            let (offset, upstream) = (self.shock.offset, self.column.upstream);
+            if !(offset > 0.0 && offset < upstream) {
                 return Err(Invalid::new(
                     "shock.offset",
-                    num(s.offset),
+                    num(offset),
                     format!(
                         "must lie in (0, column.upstream = {} m): the shock starts in the gas \
                          region upstream of the column",
-                        num(c.upstream)
+                        num(upstream)
                     ),
                 ));
             }
-        } else {
-            for (key, v) in [
-                ("initial.gas_velocity", self.initial.gas_velocity),
-                ("initial.parcel_velocity", self.initial.parcel_velocity),
-            ] {
-                if !v.is_finite() {
-                    return Err(Invalid::new(key, num(v), "must be finite"));
-                }
+            return Ok(());
+        }
+        for (key, v) in [
+            ("initial.gas_velocity", self.initial.gas_velocity),
+            ("initial.parcel_velocity", self.initial.parcel_velocity),
+        ] {
+            if !v.is_finite() {
+                return Err(Invalid::new(key, num(v), "must be finite"));
             }
         }
-        let n = &self.numerics;
-        if !(n.cfl > 0.0 && n.cfl <= 1.0) {
+        Ok(())
+    }
+}
+
+impl Column<CmpPicCase> {
+    /// The checks of the keys only this model's column has.
+    fn validate_coupled(&self) -> Result<(), Invalid> {
+        require_open("column.phi_comp", self.phi_comp, self.phi0, 1.0).map_err(|_| {
+            Invalid::new(
+                "column.phi_comp",
+                num(self.phi_comp),
+                format!("must lie between column.phi0 ({}) and 1", num(self.phi0)),
+            )
+        })?;
+        if !(self.upstream >= 0.0 && self.upstream.is_finite()) {
             return Err(Invalid::new(
-                "numerics.cfl",
-                num(n.cfl),
-                "must lie in (0, 1]",
+                "column.upstream",
+                num(self.upstream),
+                "must be zero or positive",
             ));
         }
-        let k = &self.coupling;
-        require_open("coupling.min_porosity", k.min_porosity, 0.0, 1.0)?;
-        if k.smoothing > 16 {
+        Ok(())
+    }
+}
+
+/// Whether `length` is a whole number of cells of width `dx` (to 1e-9 relative).
+fn divides(length: f64, dx: f64) -> bool {
+    let n = (length / dx).round();
+    n >= 1.0 && (n * dx - length).abs() <= 1e-9 * length
+}
+
+impl Boundary {
+    fn validate(&self) -> Result<(), Invalid> {
+        if (self.upstream == EndKind::Periodic) != (self.downstream == EndKind::Periodic) {
+            return Err(Invalid::new(
+                "boundary.upstream",
+                format!("{:?}", self.upstream).to_lowercase(),
+                "periodic must be set on both boundary.upstream and boundary.downstream",
+            ));
+        }
+        if self.downstream == EndKind::Inflow {
+            return Err(Invalid::new(
+                "boundary.downstream",
+                "\"inflow\"",
+                "must be \"transmissive\" or \"periodic\" (inflow is for the upstream end)",
+            ));
+        }
+        Ok(())
+    }
+}
+
+impl Coupling {
+    fn validate(&self) -> Result<(), Invalid> {
+        require_open("coupling.min_porosity", self.min_porosity, 0.0, 1.0)?;
+        if self.smoothing > 16 {
             return Err(Invalid::new(
                 "coupling.smoothing",
-                k.smoothing,
+                self.smoothing,
                 "must be at most 16 passes",
             ));
         }
-        let t = &self.time;
-        match t.steps {
+        Ok(())
+    }
+}
+
+impl Time {
+    /// The checks of `[time]` in a column of `length`.
+    fn validate(&self, length: f64) -> Result<(), Invalid> {
+        match self.steps {
             Some(0) => return Err(Invalid::new("time.steps", 0, "must be at least 1")),
             Some(_) => {}
-            None => require_positive("time.t_end", t.t_end)?,
+            None => require_positive("time.t_end", self.t_end)?,
         }
-        if !(t.stop_margin >= 0.0 && t.stop_margin < c.length) {
+        if !(self.stop_margin >= 0.0 && self.stop_margin < length) {
             return Err(Invalid::new(
                 "time.stop_margin",
-                num(t.stop_margin),
-                format!("must lie in [0, column.length = {} m)", num(c.length)),
+                num(self.stop_margin),
+                format!("must lie in [0, column.length = {} m)", num(length)),
             ));
         }
-        let o = &self.output;
-        for &time in &o.times {
-            if !(time > 0.0 && time <= t.t_end) {
+        Ok(())
+    }
+}
+
+impl Output {
+    /// The checks of `[output]` in a run to `t_end` of a column of `length`.
+    fn validate(&self, t_end: f64, length: f64) -> Result<(), Invalid> {
+        for &time in &self.times {
+            if !(time > 0.0 && time <= t_end) {
                 return Err(Invalid::new(
                     "output.times",
                     num(time),
-                    format!("each time must lie in (0, time.t_end = {}]", num(t.t_end)),
+                    format!("each time must lie in (0, time.t_end = {}]", num(t_end)),
                 ));
             }
         }
-        require_positive("output.history_interval", o.history_interval)?;
-        for &probe in &o.probes {
-            if !(probe >= 0.0 && probe <= c.length) {
+        require_positive("output.history_interval", self.history_interval)?;
+        for &probe in &self.probes {
+            if !(probe >= 0.0 && probe <= length) {
                 return Err(Invalid::new(
                     "output.probes",
                     num(probe),
                     format!(
                         "each probe must lie in [0, column.length = {} m] (distance from the \
                          column's initial face)",
-                        num(c.length)
+                        num(length)
                     ),
                 ));
             }
         }
-        if !(o.checkpoint_interval >= 0.0 && o.checkpoint_interval.is_finite()) {
+        let interval = self.checkpoint_interval;
+        if !(interval >= 0.0 && interval.is_finite()) {
             return Err(Invalid::new(
                 "output.checkpoint_interval",
-                num(o.checkpoint_interval),
+                num(interval),
                 "must be zero (final checkpoint only) or positive",
             ));
         }
         Ok(())
+    }
+}
+
+impl Validate for CmpPicCase {
+    fn validate(&self) -> Result<(), Invalid> {
+        if self.name.trim().is_empty() {
+            return Err(Invalid::new("name", "\"\"", "must not be empty"));
+        }
+        self.gas.validate()?;
+        self.shock.validate(&self.gas)?;
+        self.boundary.validate()?;
+        self.bed()
+            .validate(self.initial.parcels == Arrangement::Packing)?;
+        self.column.validate_coupled()?;
+        self.validate_grid()?;
+        self.validate_start()?;
+        self.numerics.validate_gas()?;
+        self.coupling.validate()?;
+        self.time.validate(self.column.length)?;
+        self.output.validate(self.time.t_end, self.column.length)
     }
 }

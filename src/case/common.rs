@@ -1,7 +1,10 @@
-//! Tables that several models share.
+//! Tables that several models share: `[gas]`, `[shock]` and `[numerics]` (the bed of
+//! parcels' tables are in [`super::bed`]).
 
 use serde::{Deserialize, Serialize};
 
+use super::gas::{ReconstructionName, RiemannName};
+use super::keys::{self, Field, Slot, absent};
 use super::{Invalid, num, require_positive};
 
 /// `[gas]`: the ideal gas and the ambient state ahead of the shock (SI units).
@@ -37,6 +40,7 @@ impl Default for GasProperties {
 }
 
 impl GasProperties {
+    /// The checks of `[gas]`.
     pub fn validate(&self) -> Result<(), Invalid> {
         if !(self.gamma > 1.0 && self.gamma.is_finite()) {
             return Err(Invalid::new(
@@ -49,5 +53,168 @@ impl GasProperties {
         require_positive("gas.mu", self.mu)?;
         require_positive("gas.P0", self.p0)?;
         require_positive("gas.T0", self.t0)
+    }
+}
+
+/// A model with a `[shock]` table.
+pub trait ShockModel {
+    /// `shock.offset`: `T` in the coupled model, which starts the shock in its gas,
+    /// [`keys::Absent`] in the infiltration model, which is given the face pressure only.
+    type Coupled<T: Field>: Slot<T>;
+}
+
+/// The keys of [`ShockModel::Coupled`].
+const SHOCK_COUPLED_KEYS: &[&str] = &["offset"];
+
+/// `[shock]`: the incident shock and the face pressure it holds at the column.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(remote = "Self", deny_unknown_fields, default, bound = "")]
+pub struct Shock<M: ShockModel> {
+    /// Mach number of the incident shock M_s.
+    pub mach: f64,
+    /// Table 1's measured pressure at the column face (bar), which scales θ and the Eq
+    /// 14/15/24 predictions; Eq. 16's P5 when absent.
+    #[serde(rename = "P_r_bar", skip_serializing_if = "Option::is_none")]
+    pub p_r_bar: Option<f64>,
+    /// CMP-PIC: distance of the initial shock upstream of the column face (m).
+    #[serde(skip_serializing_if = "absent::<f64, _>")]
+    pub offset: M::Coupled<f64>,
+}
+
+impl<M: ShockModel> Default for Shock<M> {
+    fn default() -> Self {
+        Shock {
+            mach: 1.56,
+            p_r_bar: Some(6.03),
+            offset: Slot::new(5e-3),
+        }
+    }
+}
+
+keys::model_table!(
+    Shock<M: ShockModel>,
+    keys::lacking::<f64, M::Coupled<f64>>(SHOCK_COUPLED_KEYS).to_vec()
+);
+
+impl<M: ShockModel> Shock<M> {
+    /// The face pressure P_r (Pa): Table 1's measured value, or Eq. 16's P5.
+    pub fn face_pressure(&self, gas: &GasProperties) -> f64 {
+        match self.p_r_bar {
+            Some(bar) => bar * 1e5,
+            None => crate::theory::reflected_pressure(self.mach, gas.gamma, gas.p0),
+        }
+    }
+
+    /// The checks of the keys both models have, the face pressure against `gas.P0`.
+    pub(super) fn validate(&self, gas: &GasProperties) -> Result<(), Invalid> {
+        if !(self.mach > 1.0 && self.mach.is_finite()) {
+            return Err(Invalid::new(
+                "shock.mach",
+                num(self.mach),
+                "must be above 1 (a shock)",
+            ));
+        }
+        if let Some(bar) = self.p_r_bar {
+            if !(bar * 1e5 > gas.p0 && bar.is_finite()) {
+                return Err(Invalid::new(
+                    "shock.P_r_bar",
+                    num(bar),
+                    format!("must be above gas.P0 ({} bar)", gas.p0 / 1e5),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// A model with a `[numerics]` table of the gas solver's or the DEM's keys (or both).
+pub trait NumericsModel {
+    /// `reconstruction`, `riemann`, `cfl`: `T` in the models with a gas, else
+    /// [`keys::Absent`].
+    type Gas<T: Field>: Slot<T>;
+    /// `dt_fraction`, `skin`: `T` in the models with parcels, else [`keys::Absent`].
+    type Dem<T: Field>: Slot<T>;
+}
+
+/// The keys of [`NumericsModel::Gas`].
+const GAS_KEYS: &[&str] = &["reconstruction", "riemann", "cfl"];
+/// The keys of [`NumericsModel::Dem`].
+const DEM_KEYS: &[&str] = &["dt_fraction", "skin"];
+
+impl Field for ReconstructionName {}
+impl Field for RiemannName {}
+
+/// `[numerics]`: the gas solver's and the DEM's choices.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(remote = "Self", deny_unknown_fields, default, bound = "")]
+pub struct Numerics<M: NumericsModel> {
+    /// Reconstruction of the gas's face states.
+    #[serde(skip_serializing_if = "absent::<ReconstructionName, _>")]
+    pub reconstruction: M::Gas<ReconstructionName>,
+    /// Approximate Riemann solver of the gas's face fluxes.
+    #[serde(skip_serializing_if = "absent::<RiemannName, _>")]
+    pub riemann: M::Gas<RiemannName>,
+    /// Courant number of the gas step in (0, 1].
+    #[serde(skip_serializing_if = "absent::<f64, _>")]
+    pub cfl: M::Gas<f64>,
+    /// Δt_DEM = dt_fraction × t_c of the lightest pair present.
+    #[serde(skip_serializing_if = "absent::<f64, _>")]
+    pub dt_fraction: M::Dem<f64>,
+    /// Neighbour-list skin (m): pairs within contact + skin are listed.
+    #[serde(skip_serializing_if = "absent::<f64, _>")]
+    pub skin: M::Dem<f64>,
+}
+
+impl<M: NumericsModel> Default for Numerics<M> {
+    fn default() -> Self {
+        Numerics {
+            reconstruction: Slot::new(ReconstructionName::Weno5),
+            riemann: Slot::new(RiemannName::Hll),
+            cfl: Slot::new(0.5),
+            dt_fraction: Slot::new(0.05),
+            skin: Slot::new(100e-6),
+        }
+    }
+}
+
+keys::model_table!(Numerics<M: NumericsModel>, {
+    let mut lacking = keys::lacking::<f64, M::Gas<f64>>(GAS_KEYS).to_vec();
+    lacking.extend(keys::lacking::<f64, M::Dem<f64>>(DEM_KEYS));
+    lacking
+});
+
+impl<M: NumericsModel> Numerics<M> {
+    /// The check of the gas solver's keys.
+    pub(super) fn validate_gas(&self) -> Result<(), Invalid> {
+        match self.cfl.get() {
+            Some(&cfl) if !(cfl > 0.0 && cfl <= 1.0) => {
+                Err(Invalid::new("numerics.cfl", num(cfl), "must lie in (0, 1]"))
+            }
+            _ => Ok(()),
+        }
+    }
+
+    /// The checks of the DEM's keys, the skin against the largest parcel diameter `d_max`.
+    pub(super) fn validate_dem(&self, d_max: f64) -> Result<(), Invalid> {
+        if let Some(&fraction) = self.dt_fraction.get() {
+            if !(fraction > 0.0 && fraction <= 0.2) {
+                return Err(Invalid::new(
+                    "numerics.dt_fraction",
+                    fraction,
+                    "must lie in (0, 0.2] (Δt as a fraction of the contact time)",
+                ));
+            }
+        }
+        if let Some(&skin) = self.skin.get() {
+            require_positive("numerics.skin", skin)?;
+            if skin > d_max {
+                return Err(Invalid::new(
+                    "numerics.skin",
+                    skin,
+                    format!("must not exceed column.d_max ({d_max})"),
+                ));
+            }
+        }
+        Ok(())
     }
 }

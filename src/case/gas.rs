@@ -3,7 +3,8 @@
 use serde::de::{self, Deserializer, SeqAccess, Visitor};
 use serde::{Deserialize, Serialize, Serializer};
 
-use super::common::GasProperties;
+use super::common::{GasProperties, Numerics, NumericsModel};
+use super::keys::{Absent, Field};
 use super::{Invalid, Validate, require_positive};
 use crate::gas::MIN_CELLS;
 
@@ -24,7 +25,7 @@ pub struct GasCase {
     #[serde(default)]
     pub boundary: BoundarySpec,
     #[serde(default)]
-    pub numerics: NumericsSpec,
+    pub numerics: Numerics<GasCase>,
     #[serde(default)]
     pub time: TimeSpec,
     #[serde(default)]
@@ -276,24 +277,9 @@ pub enum RiemannName {
     Hllc,
 }
 
-/// `[numerics]`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct NumericsSpec {
-    pub reconstruction: ReconstructionName,
-    pub riemann: RiemannName,
-    /// Courant number in (0, 1].
-    pub cfl: f64,
-}
-
-impl Default for NumericsSpec {
-    fn default() -> Self {
-        NumericsSpec {
-            reconstruction: ReconstructionName::Weno5,
-            riemann: RiemannName::Hll,
-            cfl: 0.5,
-        }
-    }
+impl NumericsModel for GasCase {
+    type Gas<T: Field> = T;
+    type Dem<T: Field> = Absent;
 }
 
 /// `[time]`: run to `t_end`, or take exactly `steps` CFL steps (benchmarks) when given.
@@ -470,10 +456,7 @@ impl Validate for GasCase {
         if let Some(s) = &b.inflow {
             positive_state("boundary.inflow", s)?;
         }
-        let c = self.numerics.cfl;
-        if !(c > 0.0 && c <= 1.0) {
-            return Err(Invalid::new("numerics.cfl", c, "must lie in (0, 1]"));
-        }
+        self.numerics.validate_gas()?;
         match self.time.steps {
             Some(0) => return Err(Invalid::new("time.steps", 0, "must be at least 1")),
             Some(_) => {}

@@ -2,7 +2,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::common::GasProperties;
+use super::common::{GasProperties, Shock, ShockModel};
+use super::keys::{Absent, Field};
 use super::{Invalid, Validate, num, require_open, require_positive};
 use crate::infiltration::Scheme;
 
@@ -15,7 +16,7 @@ pub struct InfiltrationCase {
     #[serde(default)]
     pub gas: GasProperties,
     #[serde(default)]
-    pub shock: Shock,
+    pub shock: Shock<InfiltrationCase>,
     #[serde(default)]
     pub column: Column,
     #[serde(default)]
@@ -28,24 +29,8 @@ pub struct InfiltrationCase {
     pub output: Output,
 }
 
-/// `[shock]`: the incident shock and the pressure it holds at the column's face.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct Shock {
-    /// Incident shock Mach number M_s.
-    pub mach: f64,
-    /// Measured face pressure P_r in bar (Table 1); Eq. 16's P5 when absent.
-    #[serde(rename = "P_r_bar", skip_serializing_if = "Option::is_none")]
-    pub p_r_bar: Option<f64>,
-}
-
-impl Default for Shock {
-    fn default() -> Self {
-        Shock {
-            mach: 1.56,
-            p_r_bar: Some(6.03),
-        }
-    }
+impl ShockModel for InfiltrationCase {
+    type Coupled<T: Field> = Absent;
 }
 
 /// `[column]`: the granular column (3D-equivalent volume fractions).
@@ -171,10 +156,7 @@ impl Default for Output {
 impl InfiltrationCase {
     /// The face pressure P_r (Pa): Table 1's measured value, or Eq. 16's P5.
     pub fn face_pressure(&self) -> f64 {
-        match self.shock.p_r_bar {
-            Some(bar) => bar * 1e5,
-            None => crate::theory::reflected_pressure(self.shock.mach, self.gas.gamma, self.gas.p0),
-        }
+        self.shock.face_pressure(&self.gas)
     }
 
     /// What the closed-form theory needs, with this case's gas and column.
@@ -208,22 +190,7 @@ impl Validate for InfiltrationCase {
             return Err(Invalid::new("name", "\"\"", "must not be empty"));
         }
         self.gas.validate()?;
-        if !(self.shock.mach > 1.0 && self.shock.mach.is_finite()) {
-            return Err(Invalid::new(
-                "shock.mach",
-                num(self.shock.mach),
-                "must be above 1 (a shock)",
-            ));
-        }
-        if let Some(bar) = self.shock.p_r_bar {
-            if !(bar * 1e5 > self.gas.p0 && bar.is_finite()) {
-                return Err(Invalid::new(
-                    "shock.P_r_bar",
-                    num(bar),
-                    format!("must be above gas.P0 ({} bar)", self.gas.p0 / 1e5),
-                ));
-            }
-        }
+        self.shock.validate(&self.gas)?;
         let c = &self.column;
         require_positive("column.length", c.length)?;
         require_open("column.phi0", c.phi0, 0.0, 1.0)?;

@@ -5,12 +5,14 @@
 //! deserialised with `deny_unknown_fields` (toml's errors keep the line and a caret) and
 //! validated ([`Validate`]); a failed check is reported with the line of the offending key.
 
+pub mod bed;
 pub mod builtin;
 pub mod cmp_pic;
 pub mod common;
 pub mod dem;
 pub mod gas;
 pub mod infiltration;
+pub mod keys;
 mod locate;
 mod overrides;
 

@@ -94,7 +94,7 @@ fn bed<const D: usize>(case: &CmpPicCase, sim: &CoupledSimulation<D>) -> Bed {
         grid.interior_indices().map(|c| 1.0 - eps[c]).sum::<f64>() * grid.cell_volume();
     Bed {
         phi0,
-        phi0_3d: case.dem_case().phi_3d(phi0),
+        phi0_3d: case.column.phi_3d(phi0),
         phi0_eff: solid_3d / column_measure,
         mean_diameter: p.diameter.iter().sum::<f64>() / p.len().max(1) as f64,
     }
@@ -527,7 +527,6 @@ fn results(
     last: &Front,
     r: &mut Map<String, Value>,
 ) {
-    let dem = case.dem_case();
     let (p0, rho_p) = (case.gas.p0, case.column.rho_p);
     let p_r = case.p_r();
     let t_r = theory::reflected_temperature(case.shock.mach, case.gas.gamma, case.gas.t0);
@@ -541,7 +540,7 @@ fn results(
     let phi_comp = get(|s| s.phi_comp);
     let p_upstream = get(|s| s.p_upstream);
     let phi_comp_3d = if phi_comp.is_finite() {
-        dem.phi_3d(phi_comp)
+        case.column.phi_3d(phi_comp)
     } else {
         f64::NAN
     };

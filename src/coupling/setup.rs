@@ -8,7 +8,6 @@ use crate::error::{Error, Result};
 use crate::gas::{
     Boundaries, Boundary, Grid, IdealGas, InflowState, Porosity, Scales, Slab, Solver, post_shock,
 };
-use crate::parcels::store::MassModel;
 use crate::parcels::verlet::smallest_contact_time;
 use crate::parcels::{ContactLaw, Domain, NoExternal, Parcels, Simulation};
 
@@ -47,22 +46,9 @@ pub fn periodic<const D: usize>(case: &CmpPicCase) -> [bool; D] {
     std::array::from_fn(|k| k > 0 || case.periodic_x())
 }
 
-fn mass_model(case: &CmpPicCase) -> MassModel {
-    match case.parcels.mass_model {
-        crate::case::dem::MassModel::Sphere => MassModel::Sphere,
-        crate::case::dem::MassModel::Disc => MassModel::Disc {
-            thickness: case.parcels.disc_thickness,
-        },
-    }
-}
-
 /// The contact law of a case.
 pub fn contact_law(case: &CmpPicCase) -> ContactLaw {
-    if case.contact.no_tension {
-        ContactLaw::without_tension(case.contact.k_n, case.contact.restitution)
-    } else {
-        ContactLaw::new(case.contact.k_n, case.contact.restitution)
-    }
+    case.contact.law()
 }
 
 /// The parcels and their box: a packed column shifted behind the upstream gas region, or
@@ -79,7 +65,7 @@ pub fn parcels<const D: usize>(case: &CmpPicCase) -> Result<(Parcels<D>, Domain<
     let x0 = case.column_start();
     match case.initial.parcels {
         Arrangement::Packing => {
-            let (mut parcels, _) = crate::parcels::run::initial_state::<D>(&case.dem_case())?;
+            let mut parcels = crate::parcels::run::pack_bed::<_, D>(&case.bed())?.parcels;
             for x in parcels.position.iter_mut() {
                 x[0] += x0;
             }
@@ -90,7 +76,7 @@ pub fn parcels<const D: usize>(case: &CmpPicCase) -> Result<(Parcels<D>, Domain<
             let dx = case.grid.dx;
             let mut counts: [usize; D] = std::array::from_fn(|k| case.cells()[k]);
             counts[0] = (c.length / dx).round() as usize;
-            let mass = mass_model(case).mass(c.d_min, c.rho_p);
+            let mass = case.parcels.model().mass(c.d_min, c.rho_p);
             let velocity: [f64; D] = std::array::from_fn(|k| {
                 if k == 0 {
                     case.initial.parcel_velocity

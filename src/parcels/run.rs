@@ -8,7 +8,9 @@ use serde_json::{Map, Value};
 
 use crate::case::CaseError;
 use crate::case::Invalid;
-use crate::case::dem::{DemCase, MassModel as CaseMassModel, Setup, XBoundary};
+use crate::case::bed::{Bed, ColumnModel};
+use crate::case::common::NumericsModel;
+use crate::case::dem::{DemCase, Setup};
 use crate::error::{Error, Result};
 use crate::output::csv::CsvWriter;
 use crate::output::plot::{self, Chart, DiscPicture, Series, Style};
@@ -17,11 +19,10 @@ use crate::output::{self, json_number, pvd, vtu};
 use crate::run::{RunContext, RunReport};
 
 use super::boundary::Domain;
-use super::contact::ContactLaw;
-use super::packing::{PackingError, PackingSpec, pack};
+use super::packing::{Packing, PackingError, pack};
 use super::profile::Profile;
 use super::random::{Random, STREAM_VELOCITY};
-use super::store::{MassModel, Parcels};
+use super::store::Parcels;
 use super::verlet::{Instability, NoExternal, Simulation, smallest_contact_time};
 use super::voronoi;
 
@@ -51,65 +52,27 @@ pub fn run(case: &DemCase, ctx: &RunContext) -> Result<RunReport> {
     }
 }
 
-fn mass_model(case: &DemCase) -> MassModel {
-    match case.parcels.mass_model {
-        CaseMassModel::Sphere => MassModel::Sphere,
-        CaseMassModel::Disc => MassModel::Disc {
-            thickness: case.parcels.disc_thickness,
-        },
-    }
-}
-
-fn extent<const D: usize>(case: &DemCase) -> [f64; D] {
-    std::array::from_fn(|k| {
-        if k == 0 {
-            case.column.length
-        } else {
-            case.column.span[k - 1]
+/// The packing of a bed's tables (a DEM or a CMP-PIC case's), at rest.
+pub fn pack_bed<M: ColumnModel + NumericsModel, const D: usize>(
+    bed: &Bed<M>,
+) -> Result<Packing<D>> {
+    pack(&bed.packing_spec::<D>()).map_err(|e| match e {
+        PackingError::Unreachable { .. } => {
+            let (key, value) = bed.column.target_key();
+            Error::Case(CaseError::Limit {
+                invalid: Invalid::new(key, value, e.to_string()),
+            })
         }
+        PackingError::Unstable(instability) => unstable(instability),
     })
 }
 
-fn periodic<const D: usize>(case: &DemCase) -> [bool; D] {
-    std::array::from_fn(|k| k > 0 || case.boundary.x == XBoundary::Periodic)
-}
-
 fn prepare<const D: usize>(case: &DemCase) -> Result<Prepared<D>> {
-    let c = &case.column;
+    let bed = case.bed();
     match case.initial.setup {
         Setup::Packing => {
-            let spec = PackingSpec::<D> {
-                extent: extent(case),
-                periodic: periodic(case),
-                phi_target: case.phi_target(),
-                d_min: c.d_min,
-                d_max: c.d_max,
-                rho_p: c.rho_p,
-                mass_model: mass_model(case),
-                particle_diameter: c.d_p,
-                stiffness: case.contact.k_n,
-                max_overlap_rel: case.packing.max_overlap,
-                seed: case.initial.seed,
-            };
             let start = Instant::now();
-            let packing = pack(&spec).map_err(|e| match e {
-                PackingError::Unreachable { .. } => Error::Case(CaseError::Limit {
-                    invalid: Invalid::new(
-                        if c.phi_2d.is_some() {
-                            "column.phi_2d"
-                        } else {
-                            "column.phi0"
-                        },
-                        if c.phi_2d.is_some() {
-                            case.phi_target()
-                        } else {
-                            c.phi0
-                        },
-                        e.to_string(),
-                    ),
-                }),
-                PackingError::Unstable(instability) => unstable(instability),
-            })?;
+            let packing = pack_bed::<_, D>(&bed)?;
             let seconds = start.elapsed().as_secs_f64();
             let mut parcels = packing.parcels;
             if case.initial.speed > 0.0 {
@@ -123,7 +86,7 @@ fn prepare<const D: usize>(case: &DemCase) -> Result<Prepared<D>> {
         }
         Setup::Collision => Ok(Prepared {
             parcels: collision_parcels(case),
-            domain: Domain::with_walls(extent(case), periodic(case)),
+            domain: Domain::with_walls(case.column.extent(), bed.periodic()),
             packing: None,
         }),
     }
@@ -149,7 +112,7 @@ fn random_velocities<const D: usize>(parcels: &mut Parcels<D>, speed: f64, seed:
 /// onto the wall at x = 0. Each starts a thousandth of d_min from contact.
 fn collision_parcels<const D: usize>(case: &DemCase) -> Parcels<D> {
     let c = &case.column;
-    let model = mass_model(case);
+    let model = case.parcels.model();
     let (m0, m1) = (model.mass(c.d_min, c.rho_p), model.mass(c.d_max, c.rho_p));
     let speed = case.initial.speed;
     let gap = 1e-3 * c.d_min;
@@ -364,11 +327,7 @@ fn run_in<const D: usize>(case: &DemCase, ctx: &RunContext) -> Result<RunReport>
             wall.velocity = case.boundary.piston_speed;
         }
     }
-    let law = if case.contact.no_tension {
-        ContactLaw::without_tension(case.contact.k_n, case.contact.restitution)
-    } else {
-        ContactLaw::new(case.contact.k_n, case.contact.restitution)
-    };
+    let law = case.contact.law();
     let t_c = smallest_contact_time(&prepared.parcels.mass, &law);
     let dt = case.numerics.dt_fraction * t_c;
     let mut sim = Simulation::new(prepared.parcels, domain, law, dt, case.numerics.skin);
@@ -452,14 +411,17 @@ fn run_in<const D: usize>(case: &DemCase, ctx: &RunContext) -> Result<RunReport>
     r.insert("dt".into(), json_number(dt));
     r.insert("contact_time_min".into(), json_number(t_c));
     if let Some((max_overlap, steps, seconds)) = prepared.packing {
-        let phi_target = case.phi_target();
+        let phi_target = case.column.phi_target();
         r.insert("phi_target".into(), json_number(phi_target));
-        r.insert("phi_target_3d".into(), json_number(case.phi_3d(phi_target)));
+        r.insert(
+            "phi_target_3d".into(),
+            json_number(case.column.phi_3d(phi_target)),
+        );
         let phi_achieved = sim.parcels.solid_measure() / sim.domain.measure();
         r.insert("phi_achieved".into(), json_number(phi_achieved));
         r.insert(
             "phi_achieved_3d".into(),
-            json_number(case.phi_3d(phi_achieved)),
+            json_number(case.column.phi_3d(phi_achieved)),
         );
         r.insert("max_overlap_rel".into(), json_number(max_overlap));
         r.insert("packing_steps".into(), steps.into());
