@@ -8,7 +8,9 @@
 use serde::{Deserialize, Serialize};
 
 use super::bed::{Bed, Column, ColumnModel, Contact, PackingTable, ParcelTable};
-use super::common::{GasProperties, Numerics, NumericsModel, Shock, ShockModel};
+use super::common::{
+    GasProperties, Numerics, NumericsModel, Shock, ShockModel, require_steps_or_end,
+};
 use super::keys::Field;
 use super::{Invalid, Validate, num, require_open, require_positive};
 use crate::coupling::DragKind;
@@ -479,11 +481,7 @@ impl Coupling {
 impl Time {
     /// The checks of `[time]` in a column of `length`.
     fn validate(&self, length: f64) -> Result<(), Invalid> {
-        match self.steps {
-            Some(0) => return Err(Invalid::new("time.steps", 0, "must be at least 1")),
-            Some(_) => {}
-            None => require_positive("time.t_end", self.t_end)?,
-        }
+        require_steps_or_end(self.steps, self.t_end)?;
         if !(self.stop_margin >= 0.0 && self.stop_margin < length) {
             return Err(Invalid::new(
                 "time.stop_margin",

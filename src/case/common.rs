@@ -56,6 +56,15 @@ impl GasProperties {
     }
 }
 
+/// The check of a `[time]` that runs `steps` gas steps, or to `t_end` where not given.
+pub(super) fn require_steps_or_end(steps: Option<u64>, t_end: f64) -> Result<(), Invalid> {
+    match steps {
+        Some(0) => Err(Invalid::new("time.steps", 0, "must be at least 1")),
+        Some(_) => Ok(()),
+        None => require_positive("time.t_end", t_end),
+    }
+}
+
 /// A model with a `[shock]` table.
 pub trait ShockModel {
     /// `shock.offset`: `T` in the coupled model, which starts the shock in its gas,

@@ -3,7 +3,7 @@
 use serde::de::{self, Deserializer, SeqAccess, Visitor};
 use serde::{Deserialize, Serialize, Serializer};
 
-use super::common::{GasProperties, Numerics, NumericsModel};
+use super::common::{GasProperties, Numerics, NumericsModel, require_steps_or_end};
 use super::keys::{Absent, Field};
 use super::{Invalid, Validate, require_positive};
 use crate::gas::MIN_CELLS;
@@ -352,13 +352,9 @@ impl GasCase {
     }
 }
 
-impl Validate for GasCase {
+impl GridSpec {
     fn validate(&self) -> Result<(), Invalid> {
-        if self.name.trim().is_empty() {
-            return Err(Invalid::new("name", "\"\"", "must not be empty"));
-        }
-        self.gas.validate()?;
-        let cells = &self.grid.cells.0;
+        let cells = &self.cells.0;
         if cells.is_empty() || cells.len() > 3 {
             return Err(Invalid::new(
                 "grid.cells",
@@ -375,8 +371,8 @@ impl Validate for GasCase {
         }
         let d = cells.len();
         for (key, values) in [
-            ("grid.length", &self.grid.length.0),
-            ("grid.origin", &self.grid.origin.0),
+            ("grid.length", &self.length.0),
+            ("grid.origin", &self.origin.0),
         ] {
             if values.is_empty() || values.len() > d {
                 return Err(Invalid::new(
@@ -389,60 +385,76 @@ impl Validate for GasCase {
                 return Err(Invalid::new(key, v, "must be finite"));
             }
         }
-        if let Some(v) = self.grid.length.0.iter().find(|&&v| v <= 0.0) {
+        if let Some(v) = self.length.0.iter().find(|&&v| v <= 0.0) {
             return Err(Invalid::new("grid.length", v, "must be positive"));
         }
-        let i = &self.initial;
-        match i.kind {
+        Ok(())
+    }
+}
+
+impl InitialSpec {
+    fn validate(&self) -> Result<(), Invalid> {
+        match self.kind {
             InitialKind::Riemann => {
-                positive_state("initial.left", &i.left)?;
-                positive_state("initial.right", &i.right)?;
+                positive_state("initial.left", &self.left)?;
+                positive_state("initial.right", &self.right)?;
             }
             InitialKind::Shock => {
-                if !(i.mach > 1.0 && i.mach.is_finite()) {
+                if !(self.mach > 1.0 && self.mach.is_finite()) {
                     return Err(Invalid::new(
                         "initial.mach",
-                        i.mach,
+                        self.mach,
                         "must be above 1 (a shock)",
                     ));
                 }
             }
             InitialKind::DensityWave => {
-                positive_state("initial.state", &i.state)?;
-                if !(0.0..1.0).contains(&i.amplitude) {
+                positive_state("initial.state", &self.state)?;
+                if !(0.0..1.0).contains(&self.amplitude) {
                     return Err(Invalid::new(
                         "initial.amplitude",
-                        i.amplitude,
+                        self.amplitude,
                         "must lie in [0, 1) so the density stays positive",
                     ));
                 }
-                if let Some(w) = i.wavelength {
+                if let Some(w) = self.wavelength {
                     require_positive("initial.wavelength", w)?;
                 }
             }
-            InitialKind::Uniform => positive_state("initial.state", &i.state)?,
+            InitialKind::Uniform => positive_state("initial.state", &self.state)?,
         }
-        if !i.position.is_finite() {
+        if !self.position.is_finite() {
             return Err(Invalid::new(
                 "initial.position",
-                i.position,
+                self.position,
                 "must be finite",
             ));
         }
-        let p = &self.porosity;
-        match p.profile {
-            PorosityProfile::Uniform => porosity_value("porosity.value", p.value)?,
+        Ok(())
+    }
+}
+
+impl PorositySpec {
+    fn validate(&self) -> Result<(), Invalid> {
+        match self.profile {
+            PorosityProfile::Uniform => porosity_value("porosity.value", self.value),
             PorosityProfile::Step | PorosityProfile::Smooth => {
-                porosity_value("porosity.left", p.left)?;
-                porosity_value("porosity.right", p.right)?;
-                if p.profile == PorosityProfile::Smooth {
-                    require_positive("porosity.width", p.width)?;
+                porosity_value("porosity.left", self.left)?;
+                porosity_value("porosity.right", self.right)?;
+                if self.profile == PorosityProfile::Smooth {
+                    require_positive("porosity.width", self.width)?;
                 }
+                Ok(())
             }
         }
-        let b = &self.boundary;
+    }
+}
+
+impl BoundarySpec {
+    /// The checks of the faces of the first `d` axes.
+    fn validate(&self, d: usize) -> Result<(), Invalid> {
         for (k, axis) in ["x", "y", "z"].iter().enumerate().take(d) {
-            let (lo, hi) = b.axis(k);
+            let (lo, hi) = self.axis(k);
             if (lo == BoundaryKind::Periodic) != (hi == BoundaryKind::Periodic) {
                 return Err(Invalid::new(
                     format!("boundary.{axis}_low"),
@@ -453,24 +465,32 @@ impl Validate for GasCase {
                 ));
             }
         }
-        if let Some(s) = &b.inflow {
-            positive_state("boundary.inflow", s)?;
+        match &self.inflow {
+            Some(s) => positive_state("boundary.inflow", s),
+            None => Ok(()),
         }
+    }
+}
+
+impl Validate for GasCase {
+    fn validate(&self) -> Result<(), Invalid> {
+        if self.name.trim().is_empty() {
+            return Err(Invalid::new("name", "\"\"", "must not be empty"));
+        }
+        self.gas.validate()?;
+        self.grid.validate()?;
+        self.initial.validate()?;
+        self.porosity.validate()?;
+        self.boundary.validate(self.dimension())?;
         self.numerics.validate_gas()?;
-        match self.time.steps {
-            Some(0) => return Err(Invalid::new("time.steps", 0, "must be at least 1")),
-            Some(_) => {}
-            None => require_positive("time.t_end", self.time.t_end)?,
-        }
+        require_steps_or_end(self.time.steps, self.time.t_end)?;
+        let t_end = self.time.t_end;
         for &t in &self.output.times {
-            if !(t > 0.0 && t <= self.time.t_end) {
+            if !(t > 0.0 && t <= t_end) {
                 return Err(Invalid::new(
                     "output.times",
                     t,
-                    format!(
-                        "each time must lie in (0, time.t_end = {}]",
-                        self.time.t_end
-                    ),
+                    format!("each time must lie in (0, time.t_end = {t_end}]"),
                 ));
             }
         }

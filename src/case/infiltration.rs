@@ -184,6 +184,64 @@ impl InfiltrationCase {
     }
 }
 
+impl Column {
+    fn validate(&self) -> Result<(), Invalid> {
+        require_positive("column.length", self.length)?;
+        require_open("column.phi0", self.phi0, 0.0, 1.0)?;
+        require_open("column.phi_comp", self.phi_comp, 0.0, 1.0)?;
+        if !self.rigid && self.phi0 >= self.phi_comp {
+            return Err(Invalid::new(
+                "column.phi0",
+                self.phi0,
+                format!("must be below column.phi_comp ({})", self.phi_comp),
+            ));
+        }
+        require_positive("column.d_p", self.d_p)?;
+        require_positive("column.rho_p", self.rho_p)
+    }
+}
+
+impl Numerics {
+    /// The checks of `[numerics]` on `column` with its `front`.
+    fn validate(&self, column: &Column, front: &Front) -> Result<(), Invalid> {
+        require_positive("numerics.dx", self.dx)?;
+        require_positive("numerics.dt", self.dt)?;
+        let dx = self.dx;
+        let intervals = column.length / dx;
+        if intervals < 4.0 {
+            return Err(Invalid::new(
+                "numerics.dx",
+                num(dx),
+                format!(
+                    "must give at least 4 intervals over column.length ({})",
+                    column.length
+                ),
+            ));
+        }
+        if (intervals - intervals.round()).abs() > 1e-6 * intervals {
+            return Err(Invalid::new(
+                "numerics.dx",
+                num(dx),
+                format!(
+                    "must divide column.length ({}) into whole intervals",
+                    column.length
+                ),
+            ));
+        }
+        if !column.rigid && dx > front.width {
+            return Err(Invalid::new(
+                "numerics.dx",
+                num(dx),
+                format!(
+                    "too coarse to resolve the front: must not exceed front.width ({})",
+                    front.width
+                ),
+            ));
+        }
+        require_positive("numerics.newton_tolerance", self.newton_tolerance)
+    }
+}
+
 impl Validate for InfiltrationCase {
     fn validate(&self) -> Result<(), Invalid> {
         if self.name.trim().is_empty() {
@@ -191,65 +249,17 @@ impl Validate for InfiltrationCase {
         }
         self.gas.validate()?;
         self.shock.validate(&self.gas)?;
-        let c = &self.column;
-        require_positive("column.length", c.length)?;
-        require_open("column.phi0", c.phi0, 0.0, 1.0)?;
-        require_open("column.phi_comp", c.phi_comp, 0.0, 1.0)?;
-        if !c.rigid && c.phi0 >= c.phi_comp {
-            return Err(Invalid::new(
-                "column.phi0",
-                c.phi0,
-                format!("must be below column.phi_comp ({})", c.phi_comp),
-            ));
-        }
-        require_positive("column.d_p", c.d_p)?;
-        require_positive("column.rho_p", c.rho_p)?;
+        self.column.validate()?;
         require_positive("front.width", self.front.width)?;
-        let n = &self.numerics;
-        require_positive("numerics.dx", n.dx)?;
-        require_positive("numerics.dt", n.dt)?;
-        let intervals = c.length / n.dx;
-        if intervals < 4.0 {
-            return Err(Invalid::new(
-                "numerics.dx",
-                num(n.dx),
-                format!(
-                    "must give at least 4 intervals over column.length ({})",
-                    c.length
-                ),
-            ));
-        }
-        if (intervals - intervals.round()).abs() > 1e-6 * intervals {
-            return Err(Invalid::new(
-                "numerics.dx",
-                num(n.dx),
-                format!(
-                    "must divide column.length ({}) into whole intervals",
-                    c.length
-                ),
-            ));
-        }
-        if !c.rigid && n.dx > self.front.width {
-            return Err(Invalid::new(
-                "numerics.dx",
-                num(n.dx),
-                format!(
-                    "too coarse to resolve the front: must not exceed front.width ({})",
-                    self.front.width
-                ),
-            ));
-        }
-        require_positive("numerics.newton_tolerance", n.newton_tolerance)?;
-        require_positive("time.t_end", self.time.t_end)?;
+        self.numerics.validate(&self.column, &self.front)?;
+        let t_end = self.time.t_end;
+        require_positive("time.t_end", t_end)?;
         for &t in &self.output.times {
-            if !(t > 0.0 && t <= self.time.t_end) {
+            if !(t > 0.0 && t <= t_end) {
                 return Err(Invalid::new(
                     "output.times",
                     num(t),
-                    format!(
-                        "each time must lie in (0, time.t_end = {}]",
-                        self.time.t_end
-                    ),
+                    format!("each time must lie in (0, time.t_end = {t_end}]"),
                 ));
             }
         }
