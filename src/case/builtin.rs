@@ -12,7 +12,9 @@ pub const DEFAULT_CASE: &str = "cmp-pic/C-1.56-0.5-quick";
 /// A built-in case: its name (path under `cases/` without `.toml`) and text.
 #[derive(Debug, Clone)]
 pub struct Builtin {
+    /// The path under `cases/` without `.toml`, e.g. `cmp-pic/C-1.56-0.5-quick`.
     pub name: String,
+    /// The TOML text.
     pub text: &'static str,
 }
 
@@ -26,6 +28,7 @@ impl Builtin {
             .unwrap_or("")
     }
 
+    /// The case as a [`Source`] named `built-in case NAME`.
     pub fn source(&self) -> Source {
         Source {
             origin: format!("built-in case {}", self.name),

@@ -132,8 +132,11 @@ pub enum PorosityMap {
 pub struct Coupling {
     /// `coupling.drag_law`: the drag coefficient's law.
     pub drag_law: DragKind,
+    /// `coupling.drag`: how the exchange is integrated over a gas step.
     pub drag: DragIntegration,
+    /// `coupling.energy_nozzling`: the energy source of the porosity field.
     pub energy_nozzling: EnergyNozzling,
+    /// `coupling.porosity_map`: how the deposited 2D porosity becomes the gas's ε.
     pub porosity_map: PorosityMap,
     /// Conservative 1-2-1 smoothing passes of the deposited solid fraction.
     pub smoothing: usize,
@@ -178,7 +181,9 @@ pub enum EndKind {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Boundary {
+    /// The gas end at x = 0.
     pub upstream: EndKind,
+    /// The gas end behind the column.
     pub downstream: EndKind,
 }
 
@@ -217,7 +222,9 @@ pub enum GasStart {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Initial {
+    /// How the column is filled.
     pub parcels: Arrangement,
+    /// What the gas does at t = 0.
     pub gas: GasStart,
     /// Seed of the packing.
     pub seed: u64,

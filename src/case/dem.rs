@@ -69,6 +69,7 @@ pub enum XBoundary {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Boundary {
+    /// The ends along x.
     pub x: XBoundary,
     /// Speed (m/s, towards +x) of the wall at x = 0 after packing: a piston.
     pub piston_speed: f64,
@@ -98,6 +99,7 @@ pub enum Setup {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Initial {
+    /// How the parcels start.
     pub setup: Setup,
     /// Packing: random velocities of this magnitude (m/s), zero total momentum.
     /// Collision: the approach speed.

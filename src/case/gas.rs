@@ -12,22 +12,32 @@ use crate::gas::MIN_CELLS;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GasCase {
+    /// The case's name (the output folder's, by default).
     pub name: String,
+    /// `"gas"`.
     pub model: String,
+    /// `[gas]`.
     #[serde(default)]
     pub gas: GasProperties,
+    /// `[grid]`.
     #[serde(default)]
     pub grid: GridSpec,
+    /// `[initial]`.
     #[serde(default)]
     pub initial: InitialSpec,
+    /// `[porosity]`.
     #[serde(default)]
     pub porosity: PorositySpec,
+    /// `[boundary]`.
     #[serde(default)]
     pub boundary: BoundarySpec,
+    /// `[numerics]`: the gas solver's keys.
     #[serde(default)]
     pub numerics: Numerics<GasCase>,
+    /// `[time]`.
     #[serde(default)]
     pub time: TimeSpec,
+    /// `[output]`.
     #[serde(default)]
     pub output: OutputSpec,
 }
@@ -100,8 +110,11 @@ impl Default for GridSpec {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct StateSpec {
+    /// Density ρ (kg/m³).
     pub rho: f64,
+    /// Velocity along x (m/s).
     pub u: f64,
+    /// Pressure p (Pa).
     pub p: f64,
 }
 
@@ -124,6 +137,7 @@ pub enum InitialKind {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct InitialSpec {
+    /// What fills the domain.
     pub kind: InitialKind,
     /// Riemann problem: state for x < position.
     pub left: StateSpec,
@@ -186,9 +200,13 @@ pub enum PorosityProfile {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PorositySpec {
+    /// Shape of ε(x).
     pub profile: PorosityProfile,
+    /// Uniform profile: ε.
     pub value: f64,
+    /// Step and smooth profiles: ε for x below `position`.
     pub left: f64,
+    /// Step and smooth profiles: ε for x above `position`.
     pub right: f64,
     /// Step or centre of the smooth profile (m).
     pub position: f64,
@@ -213,9 +231,13 @@ impl Default for PorositySpec {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum BoundaryKind {
+    /// Zero gradient, non-reflective.
     Transmissive,
+    /// A slip wall: mirrored state, normal velocity reversed.
     Reflective,
+    /// Wraps to the opposite face (set on both faces of the axis).
     Periodic,
+    /// Holds the state `boundary.inflow` (or the initial state next to the face).
     Inflow,
 }
 
@@ -223,11 +245,17 @@ pub enum BoundaryKind {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct BoundarySpec {
+    /// The face at the lower end of x.
     pub x_low: BoundaryKind,
+    /// The face at the upper end of x.
     pub x_high: BoundaryKind,
+    /// The face at the lower end of y (2D and 3D).
     pub y_low: BoundaryKind,
+    /// The face at the upper end of y (2D and 3D).
     pub y_high: BoundaryKind,
+    /// The face at the lower end of z (3D).
     pub z_low: BoundaryKind,
+    /// The face at the upper end of z (3D).
     pub z_high: BoundaryKind,
     /// The state of inflow faces (u along the face's axis); when absent, the initial state
     /// next to that face (the post-shock state for a shock at x_low).

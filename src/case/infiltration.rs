@@ -11,20 +11,29 @@ use crate::infiltration::Scheme;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct InfiltrationCase {
+    /// The case's name (the output folder's, by default).
     pub name: String,
+    /// `"infiltration"`.
     pub model: String,
+    /// `[gas]`.
     #[serde(default)]
     pub gas: GasProperties,
+    /// `[shock]`: the shock's Mach number and the face pressure.
     #[serde(default)]
     pub shock: Shock<InfiltrationCase>,
+    /// `[column]`.
     #[serde(default)]
     pub column: Column,
+    /// `[front]`.
     #[serde(default)]
     pub front: Front,
+    /// `[numerics]`.
     #[serde(default)]
     pub numerics: Numerics,
+    /// `[time]`.
     #[serde(default)]
     pub time: Time,
+    /// `[output]`.
     #[serde(default)]
     pub output: Output,
 }
@@ -92,6 +101,7 @@ pub enum Advection {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Numerics {
+    /// Time integration scheme.
     pub scheme: Scheme,
     /// Node spacing Δx (m); must divide the column length.
     pub dx: f64,
@@ -99,6 +109,7 @@ pub struct Numerics {
     pub dt: f64,
     /// Explicit scheme: halve Δt when the stability limit is exceeded instead of refusing.
     pub adaptive: bool,
+    /// Sign of the particle-advection term.
     pub advection: Advection,
     /// Implicit scheme: Newton stops when the update is below this fraction of P_r.
     pub newton_tolerance: f64,

@@ -33,9 +33,13 @@ pub const MODELS: &[&str] = &["infiltration", "gas", "dem", "cmp-pic"];
 /// A validated case, one variant per model.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Case {
+    /// `model = "infiltration"`.
     Infiltration(InfiltrationCase),
+    /// `model = "gas"`.
     Gas(GasCase),
+    /// `model = "dem"`.
     Dem(DemCase),
+    /// `model = "cmp-pic"`.
     CmpPic(CmpPicCase),
 }
 
@@ -84,12 +88,16 @@ pub trait Validate {
 /// One invalid value: the dotted key, the value as written, and what is allowed.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Invalid {
+    /// The dotted key, e.g. `column.phi0`.
     pub key: String,
+    /// The value as the message shows it.
     pub value: String,
+    /// What is allowed, e.g. `must be positive`.
     pub allowed: String,
 }
 
 impl Invalid {
+    /// The invalid `value` of `key`, and what is `allowed`.
     pub fn new(
         key: impl Into<String>,
         value: impl fmt::Display,
@@ -141,30 +149,53 @@ pub fn require_positive(key: &str, value: f64) -> Result<(), Invalid> {
 pub enum CaseError {
     /// Malformed TOML, a wrong type or an unknown key; toml's message carries line and caret.
     #[error("{origin}: {message}")]
-    Syntax { origin: String, message: String },
+    Syntax {
+        /// The case's path or built-in name.
+        origin: String,
+        /// toml's message.
+        message: String,
+    },
     /// A value out of its allowed range.
     #[error("{origin}{}: {invalid}", line.map(|l| format!(":{l}")).unwrap_or_default())]
     Invalid {
+        /// The case's path or built-in name, with ` (--set)` where an override set the key.
         origin: String,
+        /// The line of the key in the file, where it has one.
         line: Option<usize>,
+        /// The key, the value and what is allowed.
         invalid: Invalid,
     },
     /// No built-in case has that name.
     #[error("no built-in case `{name}`{suggestion}; `shockbed cases` lists them")]
-    UnknownCase { name: String, suggestion: String },
+    UnknownCase {
+        /// The name asked for.
+        name: String,
+        /// ` (did you mean `…`?)` or nothing.
+        suggestion: String,
+    },
     /// The case file could not be read.
     #[error("{}: cannot read the case file: {source}", path.display())]
     Unreadable {
+        /// The file.
         path: PathBuf,
+        /// Why it could not be read.
         source: std::io::Error,
     },
     /// A `--set KEY=VALUE` that cannot be applied.
     #[error("--set {assignment}: {reason}")]
-    Override { assignment: String, reason: String },
+    Override {
+        /// The `KEY=VALUE` as given.
+        assignment: String,
+        /// Why it cannot be applied.
+        reason: String,
+    },
     /// A value that the run itself found to be out of bounds (e.g. an explicit Δt above the
     /// stability limit).
     #[error("{invalid}")]
-    Limit { invalid: Invalid },
+    Limit {
+        /// The key, the value and the bound.
+        invalid: Invalid,
+    },
     /// A bad command-line argument outside any case file.
     #[error("{0}")]
     Argument(String),
@@ -173,7 +204,9 @@ pub enum CaseError {
 /// The text of a case and where it came from (a path, or a built-in name).
 #[derive(Debug, Clone)]
 pub struct Source {
+    /// The path, or `built-in case NAME`, as messages name the case.
     pub origin: String,
+    /// The TOML text.
     pub text: String,
 }
 
