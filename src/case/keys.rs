@@ -243,3 +243,132 @@ impl fmt::Display for OneOf<'_> {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use serde::Serialize;
+    use serde::de::DeserializeOwned;
+
+    use crate::case::bed::Column;
+    use crate::case::common::{Numerics, Shock};
+    use crate::case::{CmpPicCase, DemCase, GasCase, InfiltrationCase};
+
+    /// The keys a table accepts, in order, as its unknown-key message lists them.
+    fn accepted<T: DeserializeOwned>() -> Vec<String> {
+        let message = toml::from_str::<T>("zzz = 1").err().unwrap().to_string();
+        let list = message
+            .split("expected ")
+            .nth(1)
+            .unwrap()
+            .lines()
+            .next()
+            .unwrap();
+        list.split('`')
+            .skip(1)
+            .step_by(2)
+            .map(String::from)
+            .collect()
+    }
+
+    /// The keys a table writes, in order.
+    fn written<T: Serialize>(table: &T) -> Vec<String> {
+        let text = toml::to_string(table).unwrap();
+        text.lines()
+            .filter_map(|l| l.split_once(" = ").map(|(k, _)| k.to_string()))
+            .collect()
+    }
+
+    /// Every model's table writes exactly the keys it accepts, in the same order (so the
+    /// key groups named for `Without` are the fields typed by the model's slots).
+    fn same_keys<T: Serialize + DeserializeOwned>(table: T, expected: &[&str]) {
+        assert_eq!(accepted::<T>(), expected);
+        assert_eq!(written(&table), expected);
+    }
+
+    #[test]
+    fn each_model_accepts_and_writes_its_own_keys() {
+        let bed = [
+            "dimension",
+            "length",
+            "span",
+            "phi0",
+            "phi_2d",
+            "d_min",
+            "d_max",
+            "d_p",
+            "rho_p",
+            "knee",
+        ];
+        // phi_2d is written where given
+        let dem = Column::<DemCase> {
+            phi_2d: Some(0.5),
+            ..Default::default()
+        };
+        same_keys(dem, &bed);
+        let cmp_pic = Column::<CmpPicCase> {
+            phi_2d: Some(0.5),
+            ..Default::default()
+        };
+        same_keys(
+            cmp_pic,
+            &[
+                "dimension",
+                "length",
+                "upstream",
+                "span",
+                "phi0",
+                "phi_2d",
+                "phi_comp",
+                "d_min",
+                "d_max",
+                "d_p",
+                "rho_p",
+                "knee",
+            ],
+        );
+        same_keys(Shock::<InfiltrationCase>::default(), &["mach", "P_r_bar"]);
+        same_keys(
+            Shock::<CmpPicCase>::default(),
+            &["mach", "P_r_bar", "offset"],
+        );
+        same_keys(
+            Numerics::<GasCase>::default(),
+            &["reconstruction", "riemann", "cfl"],
+        );
+        same_keys(Numerics::<DemCase>::default(), &["dt_fraction", "skin"]);
+        same_keys(
+            Numerics::<CmpPicCase>::default(),
+            &["reconstruction", "riemann", "cfl", "dt_fraction", "skin"],
+        );
+    }
+
+    #[test]
+    fn a_key_of_another_model_is_refused_at_its_line() {
+        let text = "mach = 2.0\noffset = 0.01\n";
+        let message = toml::from_str::<Shock<InfiltrationCase>>(text)
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(message.contains("line 2, column 1"), "{message}");
+        assert!(
+            message.contains("unknown field `offset`, expected `mach` or `P_r_bar`"),
+            "{message}"
+        );
+        let shock: Shock<CmpPicCase> = toml::from_str(text).unwrap();
+        assert_eq!((shock.mach, shock.offset), (2.0, 0.01));
+    }
+
+    #[test]
+    fn missing_keys_take_the_models_defaults() {
+        let dem: Column<DemCase> = toml::from_str("phi0 = 0.55").unwrap();
+        let cmp_pic: Column<CmpPicCase> = toml::from_str("phi0 = 0.55").unwrap();
+        assert_eq!(
+            (dem.phi0, dem.length, dem.span.clone()),
+            (0.55, 0.5, vec![0.02])
+        );
+        assert_eq!(
+            (cmp_pic.phi0, cmp_pic.length, cmp_pic.upstream),
+            (0.55, 0.1, 0.02)
+        );
+    }
+}
