@@ -8,8 +8,8 @@
 //! `deny_unknown_fields` and loses the line of a bad value.
 //!
 //! A table opts in with `#[serde(remote = "Self")]`, which makes the derived impls inherent
-//! functions, and [`model_table!`] for the trait impls that call them, deserialising
-//! through [`Without`].
+//! functions, and `model_table!` for the trait impls that call them, deserialising
+//! through `Without`.
 
 use std::fmt::{self, Debug};
 

@@ -65,7 +65,7 @@ pub fn parcels<const D: usize>(case: &CmpPicCase) -> Result<(Parcels<D>, Domain<
     let x0 = case.column_start();
     match case.initial.parcels {
         Arrangement::Packing => {
-            let mut parcels = crate::parcels::run::pack_bed::<_, D>(&case.bed())?.parcels;
+            let mut parcels = crate::parcels::run::pack_bed::<D>(&case.bed())?.parcels;
             for x in parcels.position.iter_mut() {
                 x[0] += x0;
             }

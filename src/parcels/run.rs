@@ -53,8 +53,8 @@ pub fn run(case: &DemCase, ctx: &RunContext) -> Result<RunReport> {
 }
 
 /// The packing of a bed's tables (a DEM or a CMP-PIC case's), at rest.
-pub fn pack_bed<M: ColumnModel + NumericsModel, const D: usize>(
-    bed: &Bed<M>,
+pub fn pack_bed<const D: usize>(
+    bed: &Bed<'_, impl ColumnModel + NumericsModel>,
 ) -> Result<Packing<D>> {
     pack(&bed.packing_spec::<D>()).map_err(|e| match e {
         PackingError::Unreachable { .. } => {
@@ -72,7 +72,7 @@ fn prepare<const D: usize>(case: &DemCase) -> Result<Prepared<D>> {
     match case.initial.setup {
         Setup::Packing => {
             let start = Instant::now();
-            let packing = pack_bed::<_, D>(&bed)?;
+            let packing = pack_bed::<D>(&bed)?;
             let seconds = start.elapsed().as_secs_f64();
             let mut parcels = packing.parcels;
             if case.initial.speed > 0.0 {
