@@ -3,30 +3,41 @@
 use serde::de::{self, Deserializer, SeqAccess, Visitor};
 use serde::{Deserialize, Serialize, Serializer};
 
-use super::common::GasProperties;
+use super::common::{GasProperties, Numerics, NumericsModel, require_steps_or_end};
+use super::keys::{Absent, Field};
 use super::{Invalid, Validate, require_positive};
-use crate::gas::solver::MIN_CELLS;
+use crate::gas::MIN_CELLS;
 
 /// A complete gas case; every table has the documented defaults (Sod's shock tube in air).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GasCase {
+    /// The case's name (the output folder's, by default).
     pub name: String,
+    /// `"gas"`.
     pub model: String,
+    /// `[gas]`.
     #[serde(default)]
     pub gas: GasProperties,
+    /// `[grid]`.
     #[serde(default)]
     pub grid: GridSpec,
+    /// `[initial]`.
     #[serde(default)]
     pub initial: InitialSpec,
+    /// `[porosity]`.
     #[serde(default)]
     pub porosity: PorositySpec,
+    /// `[boundary]`.
     #[serde(default)]
     pub boundary: BoundarySpec,
+    /// `[numerics]`: the gas solver's keys.
     #[serde(default)]
-    pub numerics: NumericsSpec,
+    pub numerics: Numerics<GasCase>,
+    /// `[time]`.
     #[serde(default)]
     pub time: TimeSpec,
+    /// `[output]`.
     #[serde(default)]
     pub output: OutputSpec,
 }
@@ -99,8 +110,11 @@ impl Default for GridSpec {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct StateSpec {
+    /// Density ρ (kg/m³).
     pub rho: f64,
+    /// Velocity along x (m/s).
     pub u: f64,
+    /// Pressure p (Pa).
     pub p: f64,
 }
 
@@ -123,6 +137,7 @@ pub enum InitialKind {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct InitialSpec {
+    /// What fills the domain.
     pub kind: InitialKind,
     /// Riemann problem: state for x < position.
     pub left: StateSpec,
@@ -185,9 +200,13 @@ pub enum PorosityProfile {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PorositySpec {
+    /// Shape of ε(x).
     pub profile: PorosityProfile,
+    /// Uniform profile: ε.
     pub value: f64,
+    /// Step and smooth profiles: ε for x below `position`.
     pub left: f64,
+    /// Step and smooth profiles: ε for x above `position`.
     pub right: f64,
     /// Step or centre of the smooth profile (m).
     pub position: f64,
@@ -212,9 +231,13 @@ impl Default for PorositySpec {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum BoundaryKind {
+    /// Zero gradient, non-reflective.
     Transmissive,
+    /// A slip wall: mirrored state, normal velocity reversed.
     Reflective,
+    /// Wraps to the opposite face (set on both faces of the axis).
     Periodic,
+    /// Holds the state `boundary.inflow` (or the initial state next to the face).
     Inflow,
 }
 
@@ -222,11 +245,17 @@ pub enum BoundaryKind {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct BoundarySpec {
+    /// The face at the lower end of x.
     pub x_low: BoundaryKind,
+    /// The face at the upper end of x.
     pub x_high: BoundaryKind,
+    /// The face at the lower end of y (2D and 3D).
     pub y_low: BoundaryKind,
+    /// The face at the upper end of y (2D and 3D).
     pub y_high: BoundaryKind,
+    /// The face at the lower end of z (3D).
     pub z_low: BoundaryKind,
+    /// The face at the upper end of z (3D).
     pub z_high: BoundaryKind,
     /// The state of inflow faces (u along the face's axis); when absent, the initial state
     /// next to that face (the post-shock state for a shock at x_low).
@@ -276,24 +305,9 @@ pub enum RiemannName {
     Hllc,
 }
 
-/// `[numerics]`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct NumericsSpec {
-    pub reconstruction: ReconstructionName,
-    pub riemann: RiemannName,
-    /// Courant number in (0, 1].
-    pub cfl: f64,
-}
-
-impl Default for NumericsSpec {
-    fn default() -> Self {
-        NumericsSpec {
-            reconstruction: ReconstructionName::Weno5,
-            riemann: RiemannName::Hll,
-            cfl: 0.5,
-        }
-    }
+impl NumericsModel for GasCase {
+    type Gas<T: Field> = T;
+    type Dem<T: Field> = Absent;
 }
 
 /// `[time]`: run to `t_end`, or take exactly `steps` CFL steps (benchmarks) when given.
@@ -366,13 +380,9 @@ impl GasCase {
     }
 }
 
-impl Validate for GasCase {
+impl GridSpec {
     fn validate(&self) -> Result<(), Invalid> {
-        if self.name.trim().is_empty() {
-            return Err(Invalid::new("name", "\"\"", "must not be empty"));
-        }
-        self.gas.validate()?;
-        let cells = &self.grid.cells.0;
+        let cells = &self.cells.0;
         if cells.is_empty() || cells.len() > 3 {
             return Err(Invalid::new(
                 "grid.cells",
@@ -389,8 +399,8 @@ impl Validate for GasCase {
         }
         let d = cells.len();
         for (key, values) in [
-            ("grid.length", &self.grid.length.0),
-            ("grid.origin", &self.grid.origin.0),
+            ("grid.length", &self.length.0),
+            ("grid.origin", &self.origin.0),
         ] {
             if values.is_empty() || values.len() > d {
                 return Err(Invalid::new(
@@ -403,60 +413,76 @@ impl Validate for GasCase {
                 return Err(Invalid::new(key, v, "must be finite"));
             }
         }
-        if let Some(v) = self.grid.length.0.iter().find(|&&v| v <= 0.0) {
+        if let Some(v) = self.length.0.iter().find(|&&v| v <= 0.0) {
             return Err(Invalid::new("grid.length", v, "must be positive"));
         }
-        let i = &self.initial;
-        match i.kind {
+        Ok(())
+    }
+}
+
+impl InitialSpec {
+    fn validate(&self) -> Result<(), Invalid> {
+        match self.kind {
             InitialKind::Riemann => {
-                positive_state("initial.left", &i.left)?;
-                positive_state("initial.right", &i.right)?;
+                positive_state("initial.left", &self.left)?;
+                positive_state("initial.right", &self.right)?;
             }
             InitialKind::Shock => {
-                if !(i.mach > 1.0 && i.mach.is_finite()) {
+                if !(self.mach > 1.0 && self.mach.is_finite()) {
                     return Err(Invalid::new(
                         "initial.mach",
-                        i.mach,
+                        self.mach,
                         "must be above 1 (a shock)",
                     ));
                 }
             }
             InitialKind::DensityWave => {
-                positive_state("initial.state", &i.state)?;
-                if !(0.0..1.0).contains(&i.amplitude) {
+                positive_state("initial.state", &self.state)?;
+                if !(0.0..1.0).contains(&self.amplitude) {
                     return Err(Invalid::new(
                         "initial.amplitude",
-                        i.amplitude,
+                        self.amplitude,
                         "must lie in [0, 1) so the density stays positive",
                     ));
                 }
-                if let Some(w) = i.wavelength {
+                if let Some(w) = self.wavelength {
                     require_positive("initial.wavelength", w)?;
                 }
             }
-            InitialKind::Uniform => positive_state("initial.state", &i.state)?,
+            InitialKind::Uniform => positive_state("initial.state", &self.state)?,
         }
-        if !i.position.is_finite() {
+        if !self.position.is_finite() {
             return Err(Invalid::new(
                 "initial.position",
-                i.position,
+                self.position,
                 "must be finite",
             ));
         }
-        let p = &self.porosity;
-        match p.profile {
-            PorosityProfile::Uniform => porosity_value("porosity.value", p.value)?,
+        Ok(())
+    }
+}
+
+impl PorositySpec {
+    fn validate(&self) -> Result<(), Invalid> {
+        match self.profile {
+            PorosityProfile::Uniform => porosity_value("porosity.value", self.value),
             PorosityProfile::Step | PorosityProfile::Smooth => {
-                porosity_value("porosity.left", p.left)?;
-                porosity_value("porosity.right", p.right)?;
-                if p.profile == PorosityProfile::Smooth {
-                    require_positive("porosity.width", p.width)?;
+                porosity_value("porosity.left", self.left)?;
+                porosity_value("porosity.right", self.right)?;
+                if self.profile == PorosityProfile::Smooth {
+                    require_positive("porosity.width", self.width)?;
                 }
+                Ok(())
             }
         }
-        let b = &self.boundary;
+    }
+}
+
+impl BoundarySpec {
+    /// The checks of the faces of the first `d` axes.
+    fn validate(&self, d: usize) -> Result<(), Invalid> {
         for (k, axis) in ["x", "y", "z"].iter().enumerate().take(d) {
-            let (lo, hi) = b.axis(k);
+            let (lo, hi) = self.axis(k);
             if (lo == BoundaryKind::Periodic) != (hi == BoundaryKind::Periodic) {
                 return Err(Invalid::new(
                     format!("boundary.{axis}_low"),
@@ -467,27 +493,32 @@ impl Validate for GasCase {
                 ));
             }
         }
-        if let Some(s) = &b.inflow {
-            positive_state("boundary.inflow", s)?;
+        match &self.inflow {
+            Some(s) => positive_state("boundary.inflow", s),
+            None => Ok(()),
         }
-        let c = self.numerics.cfl;
-        if !(c > 0.0 && c <= 1.0) {
-            return Err(Invalid::new("numerics.cfl", c, "must lie in (0, 1]"));
+    }
+}
+
+impl Validate for GasCase {
+    fn validate(&self) -> Result<(), Invalid> {
+        if self.name.trim().is_empty() {
+            return Err(Invalid::new("name", "\"\"", "must not be empty"));
         }
-        match self.time.steps {
-            Some(0) => return Err(Invalid::new("time.steps", 0, "must be at least 1")),
-            Some(_) => {}
-            None => require_positive("time.t_end", self.time.t_end)?,
-        }
+        self.gas.validate()?;
+        self.grid.validate()?;
+        self.initial.validate()?;
+        self.porosity.validate()?;
+        self.boundary.validate(self.dimension())?;
+        self.numerics.validate_gas()?;
+        require_steps_or_end(self.time.steps, self.time.t_end)?;
+        let t_end = self.time.t_end;
         for &t in &self.output.times {
-            if !(t > 0.0 && t <= self.time.t_end) {
+            if !(t > 0.0 && t <= t_end) {
                 return Err(Invalid::new(
                     "output.times",
                     t,
-                    format!(
-                        "each time must lie in (0, time.t_end = {}]",
-                        self.time.t_end
-                    ),
+                    format!("each time must lie in (0, time.t_end = {t_end}]"),
                 ));
             }
         }

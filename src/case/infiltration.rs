@@ -2,49 +2,44 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::common::GasProperties;
+use super::common::{GasProperties, Shock, ShockModel};
+use super::keys::{Absent, Field};
 use super::{Invalid, Validate, num, require_open, require_positive};
+use crate::infiltration::Scheme;
 
 /// A complete infiltration case; every table has the documented defaults (Appendix A, C-1.56-0.5).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct InfiltrationCase {
+    /// The case's name (the output folder's, by default).
     pub name: String,
+    /// `"infiltration"`.
     pub model: String,
+    /// `[gas]`.
     #[serde(default)]
     pub gas: GasProperties,
+    /// `[shock]`: the shock's Mach number and the face pressure.
     #[serde(default)]
-    pub shock: Shock,
+    pub shock: Shock<InfiltrationCase>,
+    /// `[column]`.
     #[serde(default)]
     pub column: Column,
+    /// `[front]`.
     #[serde(default)]
     pub front: Front,
+    /// `[numerics]`.
     #[serde(default)]
     pub numerics: Numerics,
+    /// `[time]`.
     #[serde(default)]
     pub time: Time,
+    /// `[output]`.
     #[serde(default)]
     pub output: Output,
 }
 
-/// `[shock]`: the incident shock and the pressure it holds at the column's face.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct Shock {
-    /// Incident shock Mach number M_s.
-    pub mach: f64,
-    /// Measured face pressure P_r in bar (Table 1); Eq. 16's P5 when absent.
-    #[serde(rename = "P_r_bar", skip_serializing_if = "Option::is_none")]
-    pub p_r_bar: Option<f64>,
-}
-
-impl Default for Shock {
-    fn default() -> Self {
-        Shock {
-            mach: 1.56,
-            p_r_bar: Some(6.03),
-        }
-    }
+impl ShockModel for InfiltrationCase {
+    type Coupled<T: Field> = Absent;
 }
 
 /// `[column]`: the granular column (3D-equivalent volume fractions).
@@ -92,16 +87,6 @@ impl Default for Front {
     }
 }
 
-/// Time integration scheme of the infiltration equation.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Scheme {
-    /// Appendix A: forward Euler, central differences; Δt limited by stability.
-    Explicit,
-    /// Backward Euler with Newton iterations: stable at any Δt.
-    Implicit,
-}
-
 /// Sign of the particle-advection term of Eq. 12.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -116,6 +101,7 @@ pub enum Advection {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Numerics {
+    /// Time integration scheme.
     pub scheme: Scheme,
     /// Node spacing Δx (m); must divide the column length.
     pub dx: f64,
@@ -123,6 +109,7 @@ pub struct Numerics {
     pub dt: f64,
     /// Explicit scheme: halve Δt when the stability limit is exceeded instead of refusing.
     pub adaptive: bool,
+    /// Sign of the particle-advection term.
     pub advection: Advection,
     /// Implicit scheme: Newton stops when the update is below this fraction of P_r.
     pub newton_tolerance: f64,
@@ -180,10 +167,7 @@ impl Default for Output {
 impl InfiltrationCase {
     /// The face pressure P_r (Pa): Table 1's measured value, or Eq. 16's P5.
     pub fn face_pressure(&self) -> f64 {
-        match self.shock.p_r_bar {
-            Some(bar) => bar * 1e5,
-            None => crate::theory::reflected_pressure(self.shock.mach, self.gas.gamma, self.gas.p0),
-        }
+        self.shock.face_pressure(&self.gas)
     }
 
     /// What the closed-form theory needs, with this case's gas and column.
@@ -211,87 +195,82 @@ impl InfiltrationCase {
     }
 }
 
-impl Validate for InfiltrationCase {
+impl Column {
     fn validate(&self) -> Result<(), Invalid> {
-        if self.name.trim().is_empty() {
-            return Err(Invalid::new("name", "\"\"", "must not be empty"));
-        }
-        self.gas.validate()?;
-        if !(self.shock.mach > 1.0 && self.shock.mach.is_finite()) {
-            return Err(Invalid::new(
-                "shock.mach",
-                num(self.shock.mach),
-                "must be above 1 (a shock)",
-            ));
-        }
-        if let Some(bar) = self.shock.p_r_bar {
-            if !(bar * 1e5 > self.gas.p0 && bar.is_finite()) {
-                return Err(Invalid::new(
-                    "shock.P_r_bar",
-                    num(bar),
-                    format!("must be above gas.P0 ({} bar)", self.gas.p0 / 1e5),
-                ));
-            }
-        }
-        let c = &self.column;
-        require_positive("column.length", c.length)?;
-        require_open("column.phi0", c.phi0, 0.0, 1.0)?;
-        require_open("column.phi_comp", c.phi_comp, 0.0, 1.0)?;
-        if !c.rigid && c.phi0 >= c.phi_comp {
+        require_positive("column.length", self.length)?;
+        require_open("column.phi0", self.phi0, 0.0, 1.0)?;
+        require_open("column.phi_comp", self.phi_comp, 0.0, 1.0)?;
+        if !self.rigid && self.phi0 >= self.phi_comp {
             return Err(Invalid::new(
                 "column.phi0",
-                c.phi0,
-                format!("must be below column.phi_comp ({})", c.phi_comp),
+                self.phi0,
+                format!("must be below column.phi_comp ({})", self.phi_comp),
             ));
         }
-        require_positive("column.d_p", c.d_p)?;
-        require_positive("column.rho_p", c.rho_p)?;
-        require_positive("front.width", self.front.width)?;
-        let n = &self.numerics;
-        require_positive("numerics.dx", n.dx)?;
-        require_positive("numerics.dt", n.dt)?;
-        let intervals = c.length / n.dx;
+        require_positive("column.d_p", self.d_p)?;
+        require_positive("column.rho_p", self.rho_p)
+    }
+}
+
+impl Numerics {
+    /// The checks of `[numerics]` on `column` with its `front`.
+    fn validate(&self, column: &Column, front: &Front) -> Result<(), Invalid> {
+        require_positive("numerics.dx", self.dx)?;
+        require_positive("numerics.dt", self.dt)?;
+        let dx = self.dx;
+        let intervals = column.length / dx;
         if intervals < 4.0 {
             return Err(Invalid::new(
                 "numerics.dx",
-                num(n.dx),
+                num(dx),
                 format!(
                     "must give at least 4 intervals over column.length ({})",
-                    c.length
+                    column.length
                 ),
             ));
         }
         if (intervals - intervals.round()).abs() > 1e-6 * intervals {
             return Err(Invalid::new(
                 "numerics.dx",
-                num(n.dx),
+                num(dx),
                 format!(
                     "must divide column.length ({}) into whole intervals",
-                    c.length
+                    column.length
                 ),
             ));
         }
-        if !c.rigid && n.dx > self.front.width {
+        if !column.rigid && dx > front.width {
             return Err(Invalid::new(
                 "numerics.dx",
-                num(n.dx),
+                num(dx),
                 format!(
                     "too coarse to resolve the front: must not exceed front.width ({})",
-                    self.front.width
+                    front.width
                 ),
             ));
         }
-        require_positive("numerics.newton_tolerance", n.newton_tolerance)?;
-        require_positive("time.t_end", self.time.t_end)?;
+        require_positive("numerics.newton_tolerance", self.newton_tolerance)
+    }
+}
+
+impl Validate for InfiltrationCase {
+    fn validate(&self) -> Result<(), Invalid> {
+        if self.name.trim().is_empty() {
+            return Err(Invalid::new("name", "\"\"", "must not be empty"));
+        }
+        self.gas.validate()?;
+        self.shock.validate(&self.gas)?;
+        self.column.validate()?;
+        require_positive("front.width", self.front.width)?;
+        self.numerics.validate(&self.column, &self.front)?;
+        let t_end = self.time.t_end;
+        require_positive("time.t_end", t_end)?;
         for &t in &self.output.times {
-            if !(t > 0.0 && t <= self.time.t_end) {
+            if !(t > 0.0 && t <= t_end) {
                 return Err(Invalid::new(
                     "output.times",
                     num(t),
-                    format!(
-                        "each time must lie in (0, time.t_end = {}]",
-                        self.time.t_end
-                    ),
+                    format!("each time must lie in (0, time.t_end = {t_end}]"),
                 ));
             }
         }

@@ -8,7 +8,9 @@ use serde_json::{Map, Value};
 
 use crate::case::CaseError;
 use crate::case::Invalid;
-use crate::case::dem::{DemCase, MassModel as CaseMassModel, Setup, XBoundary};
+use crate::case::bed::{Bed, ColumnModel};
+use crate::case::common::NumericsModel;
+use crate::case::dem::{DemCase, Setup};
 use crate::drivers::{RunContext, RunReport};
 
 use super::run_loop::{self, Cursor, End, Ending, Finish, Model, Schedule, Targets};
@@ -19,10 +21,9 @@ use crate::output::progress::Progress;
 use crate::output::{self, json_number, pvd};
 
 use crate::parcels::boundary::Domain;
-use crate::parcels::contact::ContactLaw;
-use crate::parcels::packing::{PackingError, PackingSpec, pack};
+use crate::parcels::packing::{Packing, PackingError, pack};
 use crate::parcels::setup;
-use crate::parcels::store::{MassModel, Parcels};
+use crate::parcels::store::Parcels;
 use crate::parcels::verlet::{NoExternal, Simulation, smallest_contact_time};
 
 /// Steps between progress updates (and the longest uninterrupted `advance`).
@@ -51,65 +52,27 @@ pub fn run(case: &DemCase, ctx: &RunContext) -> Result<RunReport> {
     }
 }
 
-fn mass_model(case: &DemCase) -> MassModel {
-    match case.parcels.mass_model {
-        CaseMassModel::Sphere => MassModel::Sphere,
-        CaseMassModel::Disc => MassModel::Disc {
-            thickness: case.parcels.disc_thickness,
-        },
-    }
-}
-
-fn extent<const D: usize>(case: &DemCase) -> [f64; D] {
-    std::array::from_fn(|k| {
-        if k == 0 {
-            case.column.length
-        } else {
-            case.column.span[k - 1]
+/// The packing of a bed's tables (a DEM or a CMP-PIC case's), at rest.
+pub fn pack_bed<const D: usize>(
+    bed: &Bed<'_, impl ColumnModel + NumericsModel>,
+) -> Result<Packing<D>> {
+    pack(&bed.packing_spec::<D>()).map_err(|e| match e {
+        PackingError::Unreachable { .. } => {
+            let (key, value) = bed.column.target_key();
+            Error::Case(CaseError::Limit {
+                invalid: Invalid::new(key, value, e.to_string()),
+            })
         }
+        PackingError::Unstable(instability) => instability.into(),
     })
 }
 
-fn periodic<const D: usize>(case: &DemCase) -> [bool; D] {
-    std::array::from_fn(|k| k > 0 || case.boundary.x == XBoundary::Periodic)
-}
-
 fn prepare<const D: usize>(case: &DemCase) -> Result<Prepared<D>> {
-    let c = &case.column;
+    let bed = case.bed();
     match case.initial.setup {
         Setup::Packing => {
-            let spec = PackingSpec::<D> {
-                extent: extent(case),
-                periodic: periodic(case),
-                phi_target: case.phi_target(),
-                d_min: c.d_min,
-                d_max: c.d_max,
-                rho_p: c.rho_p,
-                mass_model: mass_model(case),
-                particle_diameter: c.d_p,
-                stiffness: case.contact.k_n,
-                max_overlap_rel: case.packing.max_overlap,
-                seed: case.initial.seed,
-            };
             let start = Instant::now();
-            let packing = pack(&spec).map_err(|e| match e {
-                PackingError::Unreachable { .. } => Error::Case(CaseError::Limit {
-                    invalid: Invalid::new(
-                        if c.phi_2d.is_some() {
-                            "column.phi_2d"
-                        } else {
-                            "column.phi0"
-                        },
-                        if c.phi_2d.is_some() {
-                            case.phi_target()
-                        } else {
-                            c.phi0
-                        },
-                        e.to_string(),
-                    ),
-                }),
-                PackingError::Unstable(instability) => instability.into(),
-            })?;
+            let packing = pack_bed::<D>(&bed)?;
             let seconds = start.elapsed().as_secs_f64();
             let mut parcels = packing.parcels;
             if case.initial.speed > 0.0 {
@@ -124,16 +87,16 @@ fn prepare<const D: usize>(case: &DemCase) -> Result<Prepared<D>> {
         Setup::Collision => Ok(Prepared {
             parcels: setup::binary_collision(
                 &setup::Collision {
-                    d_small: c.d_min,
-                    d_large: c.d_max,
-                    d_p: c.d_p,
-                    rho_p: c.rho_p,
-                    mass_model: mass_model(case),
+                    d_small: case.column.d_min,
+                    d_large: case.column.d_max,
+                    d_p: case.column.d_p,
+                    rho_p: case.column.rho_p,
+                    mass_model: case.parcels.model(),
                     speed: case.initial.speed,
                 },
-                extent(case),
+                case.column.extent(),
             ),
-            domain: Domain::with_walls(extent(case), periodic(case)),
+            domain: Domain::with_walls(case.column.extent(), bed.periodic()),
             packing: None,
         }),
     }
@@ -252,11 +215,7 @@ fn run_in<const D: usize>(case: &DemCase, ctx: &RunContext) -> Result<RunReport>
             wall.velocity = case.boundary.piston_speed;
         }
     }
-    let law = if case.contact.no_tension {
-        ContactLaw::without_tension(case.contact.k_n, case.contact.restitution)
-    } else {
-        ContactLaw::new(case.contact.k_n, case.contact.restitution)
-    };
+    let law = case.contact.law();
     let t_c = smallest_contact_time(&prepared.parcels.mass, &law);
     let dt = case.numerics.dt_fraction * t_c;
     let mut sim = Simulation::new(prepared.parcels, domain, law, dt, case.numerics.skin);
@@ -304,14 +263,17 @@ fn run_in<const D: usize>(case: &DemCase, ctx: &RunContext) -> Result<RunReport>
     r.insert("dt".into(), json_number(dt));
     r.insert("contact_time_min".into(), json_number(t_c));
     if let Some((max_overlap, steps, seconds)) = prepared.packing {
-        let phi_target = case.phi_target();
+        let phi_target = case.column.phi_target();
         r.insert("phi_target".into(), json_number(phi_target));
-        r.insert("phi_target_3d".into(), json_number(case.phi_3d(phi_target)));
+        r.insert(
+            "phi_target_3d".into(),
+            json_number(case.column.phi_3d(phi_target)),
+        );
         let phi_achieved = sim.parcels.solid_measure() / sim.domain.measure();
         r.insert("phi_achieved".into(), json_number(phi_achieved));
         r.insert(
             "phi_achieved_3d".into(),
-            json_number(case.phi_3d(phi_achieved)),
+            json_number(case.column.phi_3d(phi_achieved)),
         );
         r.insert("max_overlap_rel".into(), json_number(max_overlap));
         r.insert("packing_steps".into(), steps.into());

@@ -4,8 +4,8 @@
 use serde_json::{Map, Value};
 
 use crate::case::InfiltrationCase;
-use crate::case::infiltration::Scheme;
 use crate::drivers::{RunContext, RunReport};
+use crate::infiltration::Scheme;
 use crate::error::Result;
 use crate::output::csv::CsvWriter;
 use crate::output::plot::{self, Chart, Series, Style};
