@@ -18,7 +18,7 @@ fn case(overrides: &[&str]) -> InfiltrationCase {
 /// The solve alone: initial state to t_end, no output.
 fn solve(case: &InfiltrationCase) -> f64 {
     let problem = shockbed::drivers::infiltration::problem(case);
-    let mut sim = Simulation::new(&problem, &case.numerics);
+    let mut sim = Simulation::new(&problem, &shockbed::drivers::infiltration::settings(case));
     sim.run_until(case.time.t_end).unwrap();
     sim.pressure[problem.intervals / 2]
 }

@@ -151,7 +151,7 @@ fn rigid_column_follows_the_similarity_solution() {
     let case = builtin_case("infiltration/C-1.56-0.5", &["column.rigid=true"]);
     let case = infiltration(&case);
     let problem = shockbed::drivers::infiltration::problem(case);
-    let mut sim = Simulation::new(&problem, &case.numerics);
+    let mut sim = Simulation::new(&problem, &shockbed::drivers::infiltration::settings(case));
     let eps = 1.0 - case.column.phi0;
     let diffusivity = problem.permeability(eps) * problem.p_r / (eps * problem.mu);
     let reference = Similarity::new(problem.p0 / problem.p_r);
@@ -182,8 +182,14 @@ fn explicit_and_implicit_schemes_agree() {
     );
     let (explicit, implicit) = (infiltration(&explicit), infiltration(&implicit));
     let problem = shockbed::drivers::infiltration::problem(explicit);
-    let mut a = Simulation::new(&problem, &explicit.numerics);
-    let mut b = Simulation::new(&problem, &implicit.numerics);
+    let mut a = Simulation::new(
+        &problem,
+        &shockbed::drivers::infiltration::settings(explicit),
+    );
+    let mut b = Simulation::new(
+        &problem,
+        &shockbed::drivers::infiltration::settings(implicit),
+    );
     for t in [1e-3, 4e-3] {
         a.run_until(t).unwrap();
         b.run_until(t).unwrap();
@@ -260,7 +266,7 @@ fn gas_mass_is_conserved_by_the_discrete_scheme() {
     let case = builtin_case("infiltration/C-1.56-0.5", &[]);
     let case = infiltration(&case);
     let problem = shockbed::drivers::infiltration::problem(case);
-    let mut sim = Simulation::new(&problem, &case.numerics);
+    let mut sim = Simulation::new(&problem, &shockbed::drivers::infiltration::settings(case));
     let dt = case.numerics.dt;
     let n = problem.intervals;
     let content = |sim: &Simulation, t: f64| -> f64 {

@@ -5,8 +5,8 @@ use serde_json::{Map, Value};
 
 use crate::case::InfiltrationCase;
 use crate::drivers::{RunContext, RunReport};
-use crate::infiltration::Scheme;
 use crate::error::Result;
+use crate::infiltration::Scheme;
 use crate::output::csv::CsvWriter;
 use crate::output::plot::{self, Chart, Series, Style};
 use crate::output::progress::Progress;
@@ -18,7 +18,7 @@ use crate::infiltration::diagnostics::{self, gas_velocity};
 use crate::infiltration::front::Front;
 use crate::infiltration::front::WIDTH_5_95_PER_ERF_PARAMETER;
 use crate::infiltration::similarity::Similarity;
-use crate::infiltration::{Problem, Simulation};
+use crate::infiltration::{Problem, Settings, Simulation};
 
 use super::run_loop::{
     self, Control, Cursor, End, Ending, Finish, History, Model, Observer, Schedule, Targets,
@@ -62,6 +62,17 @@ pub fn problem(case: &InfiltrationCase) -> Problem {
             Advection::Corrected => 1.0,
             Advection::AsPrinted => -1.0,
         },
+    }
+}
+
+/// The solver's stepping settings of a case.
+pub fn settings(case: &InfiltrationCase) -> Settings {
+    let n = &case.numerics;
+    Settings {
+        scheme: n.scheme,
+        dt: n.dt,
+        adaptive: n.adaptive,
+        newton_tolerance: n.newton_tolerance,
     }
 }
 
@@ -147,7 +158,7 @@ impl Observer<Simulation> for Outputs<'_> {
 /// Runs the case and writes its outputs into `ctx.out_dir`.
 pub fn run(case: &InfiltrationCase, ctx: &RunContext) -> Result<RunReport> {
     let problem = problem(case);
-    let mut sim = Simulation::new(&problem, &case.numerics);
+    let mut sim = Simulation::new(&problem, &settings(case));
     let dir = &ctx.out_dir;
     let mut outputs = Outputs {
         problem: &problem,

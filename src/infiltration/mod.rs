@@ -14,4 +14,4 @@ pub mod similarity;
 pub mod simulation;
 
 pub use problem::Problem;
-pub use simulation::{Failure, Scheme, Simulation};
+pub use simulation::{Failure, Scheme, Settings, Simulation};

@@ -2,8 +2,6 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::case::infiltration::Numerics;
-
 use super::Problem;
 use super::column::{Column, FaceTime};
 use super::{explicit, implicit};
@@ -96,9 +94,22 @@ pub struct Simulation {
     workspace: implicit::Workspace,
 }
 
+/// How the solver steps: the scheme, Δt and its control.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Settings {
+    /// Explicit (Appendix A) or implicit.
+    pub scheme: Scheme,
+    /// Time step Δt (s).
+    pub dt: f64,
+    /// Explicit scheme: halve Δt where the stability number exceeds 1, instead of stopping.
+    pub adaptive: bool,
+    /// Implicit scheme: Newton stops when the update is below this fraction of P_r.
+    pub newton_tolerance: f64,
+}
+
 impl Simulation {
     /// The initial state: P = P0 inside, P_r at the face (Eqs. A10-A12).
-    pub fn new(problem: &Problem, numerics: &Numerics) -> Simulation {
+    pub fn new(problem: &Problem, numerics: &Settings) -> Simulation {
         let nodes = problem.intervals + 1;
         let mut pressure = vec![problem.p0; nodes];
         pressure[0] = problem.p_r;
