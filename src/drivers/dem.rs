@@ -4,11 +4,10 @@
 use std::path::Path;
 use std::time::Instant;
 
-use serde_json::{Map, Value};
-
 use crate::case::CaseError;
 use crate::case::Invalid;
 use crate::case::dem::{DemCase, MassModel as CaseMassModel, Setup, XBoundary};
+use crate::drivers::results::{DemResults, PackingResults, Restitution, to_map};
 use crate::drivers::{RunContext, RunReport};
 
 use super::run_loop::{self, Cursor, End, Ending, Finish, Model, Schedule, Targets};
@@ -16,7 +15,7 @@ use crate::error::{Error, Result};
 use crate::output::csv::CsvWriter;
 use crate::output::plot::{self, Chart, DiscPicture, Series, Style};
 use crate::output::progress::Progress;
-use crate::output::{self, json_number, pvd, vtu};
+use crate::output::{self, pvd, vtu};
 
 use crate::parcels::boundary::Domain;
 use crate::parcels::contact::ContactLaw;
@@ -461,55 +460,74 @@ fn run_in<const D: usize>(case: &DemCase, ctx: &RunContext) -> Result<RunReport>
         write_profile_plot::<D>(case, &profile_history, dir)?;
     }
 
-    let mut r = Map::new();
-    let n = sim.parcels.len();
-    r.insert("parcels".into(), n.into());
-    r.insert("dimension".into(), D.into());
-    r.insert("threads".into(), rayon::current_num_threads().into());
-    r.insert("dt".into(), json_number(dt));
-    r.insert("contact_time_min".into(), json_number(t_c));
-    if let Some((max_overlap, steps, seconds)) = prepared.packing {
-        let phi_target = case.phi_target();
-        r.insert("phi_target".into(), json_number(phi_target));
-        r.insert("phi_target_3d".into(), json_number(case.phi_3d(phi_target)));
-        let phi_achieved = sim.parcels.solid_measure() / sim.domain.measure();
-        r.insert("phi_achieved".into(), json_number(phi_achieved));
-        r.insert(
-            "phi_achieved_3d".into(),
-            json_number(case.phi_3d(phi_achieved)),
-        );
-        r.insert("max_overlap_rel".into(), json_number(max_overlap));
-        r.insert("packing_steps".into(), steps.into());
-        r.insert("packing_seconds".into(), json_number(seconds));
-    }
-    if D == 2 {
-        let mean = phi_local_initial.iter().sum::<f64>() / n.max(1) as f64;
-        r.insert("phi_local_mean".into(), json_number(mean));
-    }
-    r.insert(
-        "parcel_steps_per_second".into(),
-        if sim.steps > 0 && solve_seconds > 0.0 {
-            json_number(n as f64 * sim.steps as f64 / solve_seconds)
-        } else {
-            Value::Null
-        },
-    );
-    r.insert("neighbour_rebuilds".into(), sim.rebuilds.into());
-    if case.initial.setup == Setup::Collision {
+    let collision = (case.initial.setup == Setup::Collision).then(|| {
         let after = velocities_by_id(&sim.parcels);
-        let pair = -(after[1] - after[0]) / (initial_velocity[1] - initial_velocity[0]);
-        let wall = -after[2] / initial_velocity[2];
-        let mut m = Map::new();
-        m.insert("pair".into(), json_number(pair));
-        m.insert("wall".into(), json_number(wall));
-        r.insert("restitution_measured".into(), Value::Object(m));
+        Restitution {
+            pair: -(after[1] - after[0]) / (initial_velocity[1] - initial_velocity[0]),
+            wall: -after[2] / initial_velocity[2],
+        }
+    });
+    let results = Ran {
+        sim: &sim,
+        contact_time: t_c,
+        packing: prepared.packing,
+        phi_local_initial: &phi_local_initial,
+        solve_seconds,
+        restitution: collision,
     }
+    .results(case);
     Ok(RunReport {
         steps: sim.steps,
         wall_seconds: solve_seconds,
         seed: Some(case.initial.seed),
-        results: r,
+        results: to_map(&results)?,
     })
+}
+
+/// What a finished DEM run's results are made of.
+struct Ran<'a, const D: usize> {
+    sim: &'a Simulation<D>,
+    /// Contact time of the lightest contact (s).
+    contact_time: f64,
+    /// The packing generator's largest relative overlap, steps and seconds.
+    packing: Option<(f64, u64, f64)>,
+    phi_local_initial: &'a [f64],
+    /// The time loop's seconds.
+    solve_seconds: f64,
+    restitution: Option<Restitution>,
+}
+
+impl<const D: usize> Ran<'_, D> {
+    fn results(self, case: &DemCase) -> DemResults {
+        let sim = self.sim;
+        let n = sim.parcels.len();
+        let phi_achieved = sim.parcels.solid_measure() / sim.domain.measure();
+        let packing = self
+            .packing
+            .map(|(max_overlap, steps, seconds)| PackingResults {
+                phi_target: case.phi_target(),
+                phi_target_3d: case.phi_3d(case.phi_target()),
+                phi_achieved,
+                phi_achieved_3d: case.phi_3d(phi_achieved),
+                max_overlap_rel: max_overlap,
+                packing_steps: steps,
+                packing_seconds: seconds,
+            });
+        DemResults {
+            parcels: n,
+            dimension: D,
+            threads: rayon::current_num_threads(),
+            dt: sim.dt,
+            contact_time_min: self.contact_time,
+            packing,
+            phi_local_mean: (D == 2)
+                .then(|| self.phi_local_initial.iter().sum::<f64>() / n.max(1) as f64),
+            parcel_steps_per_second: (sim.steps > 0 && self.solve_seconds > 0.0)
+                .then(|| n as f64 * sim.steps as f64 / self.solve_seconds),
+            neighbour_rebuilds: sim.rebuilds,
+            restitution_measured: self.restitution,
+        }
+    }
 }
 
 /// x-velocity of each parcel by id.

@@ -3,12 +3,11 @@
 
 use std::path::Path;
 
-use serde_json::{Map, Value};
-
 use crate::case::GasCase;
 use crate::case::gas::{
     BoundaryKind, InitialKind, PorosityProfile, ReconstructionName, RiemannName, StateSpec,
 };
+use crate::drivers::results::{GasResults, L1Error, Reflection, to_map};
 use crate::drivers::{RunContext, RunReport};
 
 use super::run_loop::{
@@ -27,7 +26,7 @@ use crate::gas::solver::{NonPhysical, Numerics, ReconstructionKind, RiemannKind,
 use crate::output::csv::CsvWriter;
 use crate::output::plot::{self, Chart, Series, Style};
 use crate::output::progress::Progress;
-use crate::output::{self, json_number, pvd, vti};
+use crate::output::{self, pvd, vti};
 use crate::theory;
 
 /// An exact solution the run is compared with.
@@ -526,14 +525,14 @@ fn run_in<const D: usize>(case: &GasCase, ctx: &RunContext) -> Result<RunReport>
     report.check_interrupted(dir, None)?;
     let loop_seconds = report.step_seconds;
     let profile = observer.profile.unwrap_or_else(|| Profile::of(&solver));
-    let results = results(
+    let results = to_map(&results(
         case,
         &solver,
         &profile,
         reference.as_ref(),
         &initial_totals,
         loop_seconds,
-    );
+    ))?;
     if case.output.plots {
         write_plots(dir, case, &solver, &profile, reference.as_ref())?;
     }
@@ -569,133 +568,101 @@ fn results<const D: usize>(
     reference: Option<&Reference>,
     initial: &crate::gas::solver::Totals<D>,
     loop_seconds: f64,
-) -> Map<String, Value> {
+) -> GasResults {
     let grid = solver.grid();
     let cells = grid.interior_len();
-    let mut r = Map::new();
-    r.insert("cells".into(), cells.into());
-    r.insert("dimension".into(), D.into());
-    r.insert("t_end".into(), json_number(solver.time()));
-    r.insert(
-        "cell_updates_per_second".into(),
-        json_number(cells as f64 * solver.steps() as f64 / loop_seconds),
-    );
     let now = solver.totals();
     let out = solver.boundary_outflow();
-    r.insert(
-        "mass_rel_error".into(),
-        json_number((now.mass + out.mass - initial.mass).abs() / initial.mass),
-    );
-    r.insert(
-        "energy_rel_error".into(),
-        json_number((now.energy + out.energy - initial.energy).abs() / initial.energy),
-    );
     let w = solver.primitives();
     let speed = grid
         .interior_indices()
         .map(|c| (0..D).map(|k| w.u[k][c] * w.u[k][c]).sum::<f64>().sqrt())
         .fold(0.0, f64::max);
-    r.insert("max_speed".into(), json_number(speed));
-    if D > 1 {
-        // how far any cell's density is from its x-row's span average (0 for planar flow)
+    // how far any cell's density is from its x-row's span average (0 for planar flow)
+    let span_variation = (D > 1).then(|| {
         let nx = grid.cells[0];
-        let variation = grid
-            .row_starts()
+        grid.row_starts()
             .flat_map(|start| (0..nx).map(move |i| (start + i, i)))
             .map(|(c, i)| ((w.rho[c] - profile.rho[i]) / profile.rho[i]).abs())
-            .fold(0.0, f64::max);
-        r.insert("span_variation".into(), json_number(variation));
-    }
+            .fold(0.0, f64::max)
+    });
     let min = |v: &[f64]| {
         grid.interior_indices()
             .map(|c| v[c])
             .fold(f64::INFINITY, f64::min)
     };
-    r.insert("min_rho".into(), json_number(min(&w.rho)));
-    r.insert("min_p".into(), json_number(min(&w.p)));
-    let l1 = exact_profile(solver, profile, reference).map(|exact| {
-        let dx = grid.dx[0];
-        let mut e = [0.0; 3];
-        for (i, x) in exact.iter().enumerate() {
-            e[0] += (profile.rho[i] - x.rho).abs() * dx;
-            e[1] += (profile.u[i] - x.u[0]).abs() * dx;
-            e[2] += (profile.p[i] - x.p).abs() * dx;
-        }
-        let mut m = Map::new();
-        for (k, name) in ["rho", "u", "p"].iter().enumerate() {
-            m.insert((*name).into(), json_number(e[k]));
-        }
-        Value::Object(m)
-    });
-    r.insert("l1_error".into(), l1.unwrap_or(Value::Null));
-    if let Some(reference @ Reference::Reflection { reflected, .. }) = reference {
-        let gas = solver.gas();
-        let g = case.gas.gamma;
-        r.insert(
-            "reflected_p_eq16".into(),
-            json_number(theory::reflected_pressure(
-                case.initial.mach,
-                g,
-                case.gas.p0,
-            )),
-        );
-        r.insert(
-            "reflected_T_eq26".into(),
-            json_number(theory::reflected_temperature(
-                case.initial.mach,
-                g,
-                case.gas.t0,
-            )),
-        );
-        r.insert("reflected_p_exact".into(), json_number(reflected.p_star));
-        r.insert(
-            "reflected_T_exact".into(),
-            json_number(gas.temperature(reflected.rho_star(true), reflected.p_star)),
-        );
-        // measured: the middle 40 % between the reflected shock and the wall, away from the
-        // shock's smearing and the wall-heating error of shock capturing
-        let measured = reference.reflected_shock(solver.time()).and_then(|x_r| {
-            let wall = grid.upper[0];
-            let (a, b) = (x_r + 0.3 * (wall - x_r), wall - 0.3 * (wall - x_r));
-            let inside: Vec<usize> = (0..profile.x.len())
-                .filter(|&i| profile.x[i] >= a && profile.x[i] <= b)
-                .collect();
-            (!inside.is_empty()).then(|| {
-                let n = inside.len() as f64;
-                (
-                    inside.iter().map(|&i| profile.p[i]).sum::<f64>() / n,
-                    inside.iter().map(|&i| profile.temperature[i]).sum::<f64>() / n,
-                )
-            })
-        });
-        r.insert(
-            "reflected_p".into(),
-            measured.map_or(Value::Null, |m| json_number(m.0)),
-        );
-        r.insert(
-            "reflected_T".into(),
-            measured.map_or(Value::Null, |m| json_number(m.1)),
-        );
-    }
     let n = solver.numerics();
-    r.insert(
-        "reconstruction".into(),
-        match n.reconstruction {
+    GasResults {
+        cells,
+        dimension: D,
+        t_end: solver.time(),
+        cell_updates_per_second: cells as f64 * solver.steps() as f64 / loop_seconds,
+        mass_rel_error: (now.mass + out.mass - initial.mass).abs() / initial.mass,
+        energy_rel_error: (now.energy + out.energy - initial.energy).abs() / initial.energy,
+        max_speed: speed,
+        span_variation,
+        min_rho: min(&w.rho),
+        min_p: min(&w.p),
+        l1_error: exact_profile(solver, profile, reference).map(|exact| {
+            let dx = grid.dx[0];
+            let mut e = L1Error::default();
+            for (i, x) in exact.iter().enumerate() {
+                e.rho += (profile.rho[i] - x.rho).abs() * dx;
+                e.u += (profile.u[i] - x.u[0]).abs() * dx;
+                e.p += (profile.p[i] - x.p).abs() * dx;
+            }
+            e
+        }),
+        reflection: reflection(case, solver, profile, reference),
+        reconstruction: match n.reconstruction {
             ReconstructionKind::Weno5 => "weno5",
             ReconstructionKind::WenoZ => "wenoz",
             ReconstructionKind::FirstOrder => "first-order",
-        }
-        .into(),
-    );
-    r.insert(
-        "riemann".into(),
-        match n.riemann {
+        },
+        riemann: match n.riemann {
             RiemannKind::Hll => "hll",
             RiemannKind::Hllc => "hllc",
-        }
-        .into(),
-    );
-    r
+        },
+    }
+}
+
+/// A reflection case's reflected state: Eqs. 16 and 26, the exact solution, and the
+/// final profile's mean over the middle 40 % between the reflected shock and the wall
+/// (away from the shock's smearing and the wall-heating error of shock capturing).
+fn reflection<const D: usize>(
+    case: &GasCase,
+    solver: &Solver<D>,
+    profile: &Profile,
+    reference: Option<&Reference>,
+) -> Option<Reflection> {
+    let Some(reference @ Reference::Reflection { reflected, .. }) = reference else {
+        return None;
+    };
+    let measured = reference.reflected_shock(solver.time()).and_then(|x_r| {
+        let wall = solver.grid().upper[0];
+        let (a, b) = (x_r + 0.3 * (wall - x_r), wall - 0.3 * (wall - x_r));
+        let inside: Vec<usize> = (0..profile.x.len())
+            .filter(|&i| profile.x[i] >= a && profile.x[i] <= b)
+            .collect();
+        (!inside.is_empty()).then(|| {
+            let n = inside.len() as f64;
+            (
+                inside.iter().map(|&i| profile.p[i]).sum::<f64>() / n,
+                inside.iter().map(|&i| profile.temperature[i]).sum::<f64>() / n,
+            )
+        })
+    });
+    let g = case.gas.gamma;
+    Some(Reflection {
+        reflected_p_eq16: theory::reflected_pressure(case.initial.mach, g, case.gas.p0),
+        reflected_t_eq26: theory::reflected_temperature(case.initial.mach, g, case.gas.t0),
+        reflected_p_exact: reflected.p_star,
+        reflected_t_exact: solver
+            .gas()
+            .temperature(reflected.rho_star(true), reflected.p_star),
+        reflected_p: measured.map(|m| m.0),
+        reflected_t: measured.map(|m| m.1),
+    })
 }
 
 fn write_plots<const D: usize>(

@@ -1,16 +1,15 @@
 //! The `model = "infiltration"` driver: runs the time loop and writes profiles, history,
 //! summary results and the figures (Figs. 6c/d, 8c/d and θ_plateau(t)).
 
-use serde_json::{Map, Value};
-
 use crate::case::InfiltrationCase;
 use crate::case::infiltration::Scheme;
+use crate::drivers::results::{InfiltrationResults, to_map};
 use crate::drivers::{RunContext, RunReport};
 use crate::error::Result;
+use crate::output;
 use crate::output::csv::CsvWriter;
 use crate::output::plot::{self, Chart, Series, Style};
 use crate::output::progress::Progress;
-use crate::output::{self, json_number};
 use crate::theory;
 
 use crate::case::infiltration::Advection;
@@ -172,14 +171,14 @@ pub fn run(case: &InfiltrationCase, ctx: &RunContext) -> Result<RunReport> {
 
     // The rigid column's reference, solved once for the summary and the figure.
     let reference = case.column.rigid.then(|| similarity_reference(&problem));
-    let results = results(
+    let results = to_map(&results(
         case,
         &problem,
         &sim,
         &plateau_history,
         &snapshots,
         reference.as_ref(),
-    );
+    ))?;
     if case.output.plots {
         write_plots(
             dir,
@@ -244,101 +243,63 @@ fn results(
     plateau_history: &[(f64, f64)],
     snapshots: &[Snapshot],
     reference: Option<&(Similarity, f64)>,
-) -> Map<String, Value> {
+) -> InfiltrationResults {
     let c = &case.column;
-    let t_end = sim.time();
-    let window_end = diagnostics::valid_window_end(problem, case.time.t_end);
-    let mut r = Map::new();
-    let steady = (!c.rigid)
-        .then(|| diagnostics::steady_plateau(plateau_history, window_end))
-        .flatten();
-    r.insert(
-        "theta_plateau".into(),
-        steady.map_or(Value::Null, json_number),
-    );
-    let p_r = problem.p_r;
+    let (p0, p_r) = (case.gas.p0, problem.p_r);
     let t_r = theory::reflected_temperature(case.shock.mach, case.gas.gamma, case.gas.t0);
-    r.insert(
-        "theta_plateau_eq24_iso".into(),
-        json_number(theory::plateau_isothermal(
+    let window_end = diagnostics::valid_window_end(problem, case.time.t_end);
+    let front = &problem.front;
+    let implicit = match case.numerics.scheme {
+        Scheme::Explicit => false,
+        Scheme::Implicit => true,
+    };
+    InfiltrationResults {
+        theta_plateau: (!c.rigid)
+            .then(|| diagnostics::steady_plateau(plateau_history, window_end))
+            .flatten(),
+        theta_plateau_eq24_iso: theory::plateau_isothermal(c.phi0, c.phi_comp, p0, p_r),
+        theta_plateau_eq24_noniso: theory::plateau_nonisothermal(
             c.phi0,
             c.phi_comp,
-            case.gas.p0,
-            p_r,
-        )),
-    );
-    r.insert(
-        "theta_plateau_eq24_noniso".into(),
-        json_number(theory::plateau_nonisothermal(
-            c.phi0,
-            c.phi_comp,
-            case.gas.p0,
+            p0,
             p_r,
             t_r,
             case.gas.t0,
-        )),
-    );
-    r.insert(
-        "x_cf_final".into(),
-        json_number(problem.front.position(t_end)),
-    );
-    r.insert("dt".into(), json_number(sim.dt));
-    r.insert("dx".into(), json_number(problem.dx));
-    r.insert(
-        "scheme".into(),
-        match case.numerics.scheme {
-            Scheme::Explicit => "explicit",
-            Scheme::Implicit => "implicit",
-        }
-        .into(),
-    );
-    r.insert("P_r".into(), json_number(p_r));
-    r.insert(
-        "u_comp".into(),
-        json_number(problem.front.compacted_velocity),
-    );
-    r.insert(
-        "V_CF".into(),
-        json_number(problem.front.relative_speed + problem.front.compacted_velocity),
-    );
-    r.insert("t_valid_end".into(), json_number(window_end));
-    r.insert(
-        "front_reached_end".into(),
-        (window_end < case.time.t_end).into(),
-    );
-    match case.numerics.scheme {
-        Scheme::Explicit => r.insert(
-            "max_stability_number".into(),
-            json_number(sim.max_stability),
         ),
-        Scheme::Implicit => {
-            r.insert(
-                "max_newton_iterations".into(),
-                sim.max_newton_iterations.into(),
-            );
-            r.insert(
-                "mean_newton_iterations".into(),
-                json_number(sim.newton_iterations as f64 / sim.steps.max(1) as f64),
-            )
-        }
-    };
-    if let Some(reference) = reference {
-        let error = snapshots
-            .iter()
-            .filter(|s| similarity_applies(problem, reference, s.t))
-            .flat_map(|s| {
-                s.theta
-                    .iter()
-                    .enumerate()
-                    .map(|(i, th)| (th - reference.0.theta(problem.x(i), s.t, reference.1)).abs())
-            })
-            .fold(None, |m: Option<f64>, e| Some(m.map_or(e, |m| m.max(e))));
-        r.insert(
-            "similarity_max_abs_error".into(),
-            error.map_or(Value::Null, json_number),
-        );
+        x_cf_final: front.position(sim.time()),
+        dt: sim.dt,
+        dx: problem.dx,
+        scheme: if implicit { "implicit" } else { "explicit" },
+        p_r,
+        u_comp: front.compacted_velocity,
+        v_cf: front.relative_speed + front.compacted_velocity,
+        t_valid_end: window_end,
+        front_reached_end: window_end < case.time.t_end,
+        max_stability_number: (!implicit).then_some(sim.max_stability),
+        max_newton_iterations: implicit.then_some(sim.max_newton_iterations),
+        mean_newton_iterations: implicit
+            .then(|| sim.newton_iterations as f64 / sim.steps.max(1) as f64),
+        similarity_max_abs_error: reference
+            .map(|reference| similarity_error(problem, snapshots, reference)),
     }
-    r
+}
+
+/// Largest |θ − θ_similarity| over the snapshots the similarity solution still holds at.
+fn similarity_error(
+    problem: &Problem,
+    snapshots: &[Snapshot],
+    reference: &(Similarity, f64),
+) -> Option<f64> {
+    snapshots
+        .iter()
+        .filter(|s| similarity_applies(problem, reference, s.t))
+        .flat_map(|s| {
+            s.theta
+                .iter()
+                .enumerate()
+                .map(|(i, th)| (th - reference.0.theta(problem.x(i), s.t, reference.1)).abs())
+        })
+        .fold(None, |m: Option<f64>, e| Some(m.map_or(e, |m| m.max(e))))
 }
 
 fn time_label(t: f64) -> String {

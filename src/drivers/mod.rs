@@ -8,6 +8,7 @@ pub mod dem;
 pub mod gas;
 pub mod infiltration;
 pub mod interrupt;
+pub mod results;
 pub mod run_loop;
 pub mod sweep;
 
@@ -36,7 +37,8 @@ pub struct RunReport {
     /// Time of the solve itself (the time loop), s.
     pub wall_seconds: f64,
     pub seed: Option<u64>,
-    /// The model's own results, written into `summary.json` after the common fields.
+    /// The model's own results (its [`results`] struct as JSON), written into
+    /// `summary.json` after the common fields.
     pub results: Map<String, Value>,
 }
 
@@ -91,25 +93,21 @@ fn run_or_restart(case: &Case, ctx: &RunContext, from: Option<&Path>) -> Result<
     })?;
     output::write_json(
         &ctx.out_dir.join("summary.json"),
-        &Value::Object(summary(case, &report)),
+        &Value::Object(summary(case, &report)?),
     )?;
     Ok(report)
 }
 
-/// `summary.json`: the common fields, then the model's results.
-pub fn summary(case: &Case, report: &RunReport) -> Map<String, Value> {
-    let mut s = Map::new();
-    s.insert("name".into(), case.name().into());
-    s.insert("model".into(), case.model().into());
-    s.insert("version".into(), env!("CARGO_PKG_VERSION").into());
-    s.insert("seed".into(), report.seed.map_or(Value::Null, Value::from));
-    s.insert(
-        "wall_seconds".into(),
-        output::json_number(report.wall_seconds),
-    );
-    s.insert("steps".into(), report.steps.into());
-    for (k, v) in &report.results {
-        s.insert(k.clone(), v.clone());
-    }
-    s
+/// `summary.json`: the common fields ([`results::Header`]), then the model's results.
+pub fn summary(case: &Case, report: &RunReport) -> Result<Map<String, Value>> {
+    let mut s = results::to_map(&results::Header {
+        name: case.name(),
+        model: case.model(),
+        version: env!("CARGO_PKG_VERSION"),
+        seed: report.seed,
+        wall_seconds: report.wall_seconds,
+        steps: report.steps,
+    })?;
+    s.extend(report.results.clone());
+    Ok(s)
 }

@@ -5,9 +5,8 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use serde_json::{Map, Value};
-
 use crate::case::cmp_pic::{CmpPicCase, GasStart};
+use crate::drivers::results::{CmpPicResults, Restart, Seconds, to_map};
 use crate::drivers::{RunContext, RunReport};
 
 use super::run_loop::{
@@ -16,18 +15,19 @@ use super::run_loop::{
 use crate::error::Result;
 use crate::output::csv::{CsvWriter, format_number};
 use crate::output::progress::Progress;
-use crate::output::{self, json_number, pvd};
+use crate::output::{self, pvd};
 use crate::parcels::store::contact_measure;
 use crate::theory;
 
 use crate::coupling::CoupledSimulation;
-use crate::coupling::diagnostics::{Front, FrontSettings, Profile, Record, Steady};
+use crate::coupling::diagnostics::{Front, FrontSettings, Profile, Record};
 
 use checkpoint::{Bed, DriverState};
 
 pub mod checkpoint;
 pub mod plots;
 pub mod setup;
+mod summary;
 
 /// Steady-window averages use the records whose front head is within this fraction of
 /// the column from its initial face.
@@ -460,226 +460,26 @@ fn run_in<const D: usize>(
         )?;
         plots::write_parcels_picture(case, &sim.dem.parcels, &final_front, sim.time(), dir)?;
     }
-    let mut r = Map::new();
-    run_facts(case, &sim, &start, setup_seconds, &mut r);
-    r.insert("stopped_by_front".into(), stopped_by_front.into());
-    if let Some(from) = from {
-        r.insert("restarted_from".into(), from.display().to_string().into());
-        r.insert("restart_time".into(), json_number(t_start));
-    }
-    results(case, &start.bed, &out.records, &final_front, &mut r);
-    r.insert("energy_budget".into(), energy_budget(&sim, &start));
     let timing = sim.timing();
-    let mut t = Map::new();
-    for (name, seconds) in [
-        ("gas", timing.gas),
-        ("parcels", timing.parcels),
-        ("coupling", timing.coupling),
-        ("output", report.observer_seconds),
-    ] {
-        t.insert(name.into(), json_number(seconds));
-    }
-    r.insert("seconds".into(), Value::Object(t));
+    let results = CmpPicResults {
+        run: summary::run_facts(case, &sim, &start, setup_seconds, stopped_by_front),
+        restart: from.map(|from| Restart {
+            restarted_from: from.display().to_string(),
+            restart_time: t_start,
+        }),
+        steady: summary::steady(case, &start.bed, &out.records, &final_front),
+        energy_budget: summary::energy_budget(&sim, &start),
+        seconds: Seconds {
+            gas: timing.gas,
+            parcels: timing.parcels,
+            coupling: timing.coupling,
+            output: report.observer_seconds,
+        },
+    };
     Ok(RunReport {
         steps: sim.gas.steps(),
         wall_seconds: report.step_seconds,
         seed: Some(case.initial.seed),
-        results: r,
+        results: to_map(&results)?,
     })
-}
-
-/// What the run was: sizes, steps, the set-up.
-fn run_facts<const D: usize>(
-    case: &CmpPicCase,
-    sim: &CoupledSimulation<D>,
-    start: &DriverState,
-    setup_seconds: f64,
-    r: &mut Map<String, Value>,
-) {
-    let p_r = case.p_r();
-    let t_r = theory::reflected_temperature(case.shock.mach, case.gas.gamma, case.gas.t0);
-    r.insert("dimension".into(), D.into());
-    r.insert("parcels".into(), sim.dem.parcels.len().into());
-    r.insert("cells".into(), sim.gas.grid().interior_len().into());
-    r.insert("threads".into(), rayon::current_num_threads().into());
-    r.insert("t_final".into(), json_number(sim.time()));
-    r.insert("gas_steps".into(), sim.gas.steps().into());
-    r.insert("dem_steps".into(), sim.dem.steps.into());
-    r.insert("neighbour_rebuilds".into(), sim.dem.rebuilds.into());
-    r.insert("dt_dem_max".into(), json_number(sim.options().dem_dt));
-    r.insert("setup_seconds".into(), json_number(setup_seconds));
-    r.insert(
-        "settle_energy_residual".into(),
-        json_number(start.settle_residual),
-    );
-    r.insert("p_r".into(), json_number(p_r));
-    r.insert("T_r".into(), json_number(t_r));
-}
-
-/// Where the energy went: gas (with what left through the ends), parcels, the exchange.
-fn energy_budget<const D: usize>(sim: &CoupledSimulation<D>, start: &DriverState) -> Value {
-    let transfers = sim.transfers();
-    let gas_change = sim.gas.totals().energy * sim.depth() - start.initial_energy
-        + sim.gas.boundary_outflow().energy * sim.depth();
-    let parcel_change = sim.dem.energy() - start.initial_parcel_energy;
-    let mut budget = Map::new();
-    budget.insert("gas_change_with_outflow".into(), json_number(gas_change));
-    budget.insert(
-        "parcel_mechanical_change".into(),
-        json_number(parcel_change),
-    );
-    budget.insert(
-        "drag_work_on_parcels".into(),
-        json_number(transfers.drag_work),
-    );
-    budget.insert(
-        "pressure_work_on_parcels".into(),
-        json_number(transfers.pressure_work),
-    );
-    budget.insert(
-        "nozzling_energy_to_gas".into(),
-        json_number(transfers.nozzling),
-    );
-    budget.insert(
-        "contact_dissipation".into(),
-        json_number(transfers.drag_work + transfers.pressure_work - parcel_change),
-    );
-    budget.insert(
-        "gas_residual".into(),
-        json_number(gas_change + transfers.drag_work - transfers.nozzling),
-    );
-    Value::Object(budget)
-}
-
-/// The SPEC §3.5 results: steady-window averages beside their Eq 14/15/24 predictions
-/// (with Table 1's φ and with the measured ones) and the kinematics and momentum checks.
-fn results(
-    case: &CmpPicCase,
-    bed: &Bed,
-    records: &[Record],
-    last: &Front,
-    r: &mut Map<String, Value>,
-) {
-    let dem = case.dem_case();
-    let (p0, rho_p) = (case.gas.p0, case.column.rho_p);
-    let p_r = case.p_r();
-    let t_r = theory::reflected_temperature(case.shock.mach, case.gas.gamma, case.gas.t0);
-    // the last quarter of the column is left out: the downstream wall stops the bed there
-    let head_limit = case.column_start() + STEADY_FRACTION * case.column.length;
-    let steady = Steady::of(records, head_limit);
-    let get = |f: fn(&Steady) -> f64| steady.as_ref().map_or(f64::NAN, f);
-    let u_comp = get(|s| s.u_comp);
-    let v_cf = get(|s| s.v_cf);
-    let w_cf = get(|s| s.w_cf);
-    let phi_comp = get(|s| s.phi_comp);
-    let p_upstream = get(|s| s.p_upstream);
-    let phi_comp_3d = if phi_comp.is_finite() {
-        dem.phi_3d(phi_comp)
-    } else {
-        f64::NAN
-    };
-    r.insert("u_comp".into(), json_number(u_comp));
-    r.insert("V_CF".into(), json_number(v_cf));
-    r.insert("w_cf".into(), json_number(w_cf));
-    r.insert("w_cf_over_d_p".into(), json_number(w_cf / case.column.d_p));
-    r.insert(
-        "w_cf_over_d_parcel".into(),
-        json_number(w_cf / bed.mean_diameter),
-    );
-    r.insert(
-        "theta_plateau".into(),
-        json_number(get(|s| s.theta_plateau)),
-    );
-    r.insert("P_upstream_steady".into(), json_number(p_upstream));
-    r.insert(
-        "velocity_spike".into(),
-        json_number(get(|s| s.velocity_spike)),
-    );
-    r.insert(
-        "temperature_spike".into(),
-        json_number(get(|s| s.temperature_spike)),
-    );
-    r.insert("phi0_measured".into(), json_number(bed.phi0));
-    r.insert("phi_comp_measured".into(), json_number(phi_comp));
-    r.insert("phi0_3d".into(), json_number(bed.phi0_3d));
-    r.insert("phi_comp_3d".into(), json_number(phi_comp_3d));
-    r.insert("phi0_eff".into(), json_number(bed.phi0_eff));
-    let t_steady = get(|s| s.t_steady);
-    let p5 = theory::reflected_pressure(case.shock.mach, case.gas.gamma, p0);
-    let v_sc = theory::velocity_scale(
-        p5,
-        p0,
-        case.column.length,
-        case.gas.mu,
-        case.column.phi0,
-        case.column.d_p,
-    );
-    let t_sc = case.column.length / v_sc;
-    r.insert("t_steady".into(), json_number(t_steady));
-    r.insert("t_steady_scaled".into(), json_number(t_steady / t_sc));
-    r.insert(
-        "steady_settled".into(),
-        steady.as_ref().is_some_and(|s| s.settled).into(),
-    );
-    r.insert(
-        "steady_records".into(),
-        steady.as_ref().map_or(0, |s| s.records).into(),
-    );
-    r.insert("x_cf_final".into(), json_number(last.x_cf));
-    let predictions = |p: f64, phi0: f64, phi_c: f64| {
-        let mut m = Map::new();
-        m.insert("P".into(), json_number(p));
-        m.insert("phi0".into(), json_number(phi0));
-        m.insert("phi_comp".into(), json_number(phi_c));
-        m.insert(
-            "u_comp_eq14".into(),
-            json_number(theory::compacted_velocity(p, p0, rho_p, phi0, phi_c)),
-        );
-        m.insert(
-            "V_CF_eq15".into(),
-            json_number(theory::compaction_front_speed(p, p0, rho_p, phi0, phi_c)),
-        );
-        m.insert(
-            "theta_plateau_eq24_iso".into(),
-            json_number(theory::plateau_isothermal(phi0, phi_c, p0, p_r)),
-        );
-        m.insert(
-            "theta_plateau_eq24_noniso".into(),
-            json_number(theory::plateau_nonisothermal(
-                phi0,
-                phi_c,
-                p0,
-                p_r,
-                t_r,
-                case.gas.t0,
-            )),
-        );
-        Value::Object(m)
-    };
-    r.insert(
-        "predictions_table1".into(),
-        predictions(p_r, case.column.phi0, case.column.phi_comp),
-    );
-    r.insert(
-        "predictions_measured".into(),
-        predictions(p_upstream, bed.phi0_3d, phi_comp_3d),
-    );
-    let check = |measured: f64, expected: f64| {
-        let mut m = Map::new();
-        m.insert("measured".into(), json_number(measured));
-        m.insert("expected".into(), json_number(expected));
-        m.insert(
-            "rel_error".into(),
-            json_number((measured - expected) / expected),
-        );
-        Value::Object(m)
-    };
-    r.insert(
-        "check_kinematics".into(),
-        check(u_comp / v_cf, 1.0 - bed.phi0 / phi_comp),
-    );
-    r.insert(
-        "check_momentum".into(),
-        check(u_comp * v_cf, (p_upstream - p0) / (rho_p * bed.phi0_eff)),
-    );
 }

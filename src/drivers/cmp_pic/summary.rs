@@ -1,0 +1,142 @@
+//! The results of a cmp-pic run for `summary.json` (SPEC §3.5): what the run was, the
+//! steady-window averages beside the theory, and the energy budget.
+
+use crate::case::cmp_pic::CmpPicCase;
+use crate::coupling::CoupledSimulation;
+use crate::coupling::diagnostics::{Front, Record, Steady};
+use crate::drivers::results::{Check, CmpPicRun, CmpPicSteady, EnergyBudget, Predictions};
+use crate::theory;
+
+use super::STEADY_FRACTION;
+use super::checkpoint::{Bed, DriverState};
+
+/// What the run was: sizes, steps, the set-up.
+pub(super) fn run_facts<const D: usize>(
+    case: &CmpPicCase,
+    sim: &CoupledSimulation<D>,
+    start: &DriverState,
+    setup_seconds: f64,
+    stopped_by_front: bool,
+) -> CmpPicRun {
+    CmpPicRun {
+        dimension: D,
+        parcels: sim.dem.parcels.len(),
+        cells: sim.gas.grid().interior_len(),
+        threads: rayon::current_num_threads(),
+        t_final: sim.time(),
+        stopped_by_front,
+        gas_steps: sim.gas.steps(),
+        dem_steps: sim.dem.steps,
+        neighbour_rebuilds: sim.dem.rebuilds,
+        dt_dem_max: sim.options().dem_dt,
+        setup_seconds,
+        settle_energy_residual: start.settle_residual,
+        p_r: case.p_r(),
+        t_r: reflected_temperature(case),
+    }
+}
+
+/// Eq. 26's T_r of the case's shock (K).
+fn reflected_temperature(case: &CmpPicCase) -> f64 {
+    theory::reflected_temperature(case.shock.mach, case.gas.gamma, case.gas.t0)
+}
+
+/// Where the energy went: gas (with what left through the ends), parcels, the exchange.
+pub(super) fn energy_budget<const D: usize>(
+    sim: &CoupledSimulation<D>,
+    start: &DriverState,
+) -> EnergyBudget {
+    let transfers = sim.transfers();
+    let gas_change = sim.gas.totals().energy * sim.depth() - start.initial_energy
+        + sim.gas.boundary_outflow().energy * sim.depth();
+    let parcel_change = sim.dem.energy() - start.initial_parcel_energy;
+    EnergyBudget {
+        gas_change_with_outflow: gas_change,
+        parcel_mechanical_change: parcel_change,
+        drag_work_on_parcels: transfers.drag_work,
+        pressure_work_on_parcels: transfers.pressure_work,
+        nozzling_energy_to_gas: transfers.nozzling,
+        contact_dissipation: transfers.drag_work + transfers.pressure_work - parcel_change,
+        gas_residual: gas_change + transfers.drag_work - transfers.nozzling,
+    }
+}
+
+/// The steady-window averages beside their Eq 14/15/24 predictions (with Table 1's φ and
+/// with the measured ones) and the kinematics and momentum checks.
+pub(super) fn steady(
+    case: &CmpPicCase,
+    bed: &Bed,
+    records: &[Record],
+    last: &Front,
+) -> CmpPicSteady {
+    let (p0, rho_p) = (case.gas.p0, case.column.rho_p);
+    // the last quarter of the column is left out: the downstream wall stops the bed there
+    let head_limit = case.column_start() + STEADY_FRACTION * case.column.length;
+    let steady = Steady::of(records, head_limit);
+    let get = |f: fn(&Steady) -> f64| steady.as_ref().map_or(f64::NAN, f);
+    let (u_comp, v_cf, w_cf) = (get(|s| s.u_comp), get(|s| s.v_cf), get(|s| s.w_cf));
+    let phi_comp = get(|s| s.phi_comp);
+    let p_upstream = get(|s| s.p_upstream);
+    let phi_comp_3d = if phi_comp.is_finite() {
+        case.dem_case().phi_3d(phi_comp)
+    } else {
+        f64::NAN
+    };
+    let t_steady = get(|s| s.t_steady);
+    CmpPicSteady {
+        u_comp,
+        v_cf,
+        w_cf,
+        w_cf_over_d_p: w_cf / case.column.d_p,
+        w_cf_over_d_parcel: w_cf / bed.mean_diameter,
+        theta_plateau: get(|s| s.theta_plateau),
+        p_upstream_steady: p_upstream,
+        velocity_spike: get(|s| s.velocity_spike),
+        temperature_spike: get(|s| s.temperature_spike),
+        phi0_measured: bed.phi0,
+        phi_comp_measured: phi_comp,
+        phi0_3d: bed.phi0_3d,
+        phi_comp_3d,
+        phi0_eff: bed.phi0_eff,
+        t_steady,
+        t_steady_scaled: t_steady / time_scale(case),
+        steady_settled: steady.as_ref().is_some_and(|s| s.settled),
+        steady_records: steady.as_ref().map_or(0, |s| s.records),
+        x_cf_final: last.x_cf,
+        predictions_table1: predictions(case, case.p_r(), case.column.phi0, case.column.phi_comp),
+        predictions_measured: predictions(case, p_upstream, bed.phi0_3d, phi_comp_3d),
+        check_kinematics: Check::new(u_comp / v_cf, 1.0 - bed.phi0 / phi_comp),
+        check_momentum: Check::new(u_comp * v_cf, (p_upstream - p0) / (rho_p * bed.phi0_eff)),
+    }
+}
+
+/// The paper's time scale L / V_sc (s).
+fn time_scale(case: &CmpPicCase) -> f64 {
+    let p0 = case.gas.p0;
+    let p5 = theory::reflected_pressure(case.shock.mach, case.gas.gamma, p0);
+    let c = &case.column;
+    let v_sc = theory::velocity_scale(p5, p0, c.length, case.gas.mu, c.phi0, c.d_p);
+    c.length / v_sc
+}
+
+/// Eqs. 14, 15 and 24 for a driving pressure `p` and the solid fractions φ0, φ_comp.
+fn predictions(case: &CmpPicCase, p: f64, phi0: f64, phi_comp: f64) -> Predictions {
+    let (p0, rho_p, p_r) = (case.gas.p0, case.column.rho_p, case.p_r());
+    let t_r = reflected_temperature(case);
+    Predictions {
+        p,
+        phi0,
+        phi_comp,
+        u_comp_eq14: theory::compacted_velocity(p, p0, rho_p, phi0, phi_comp),
+        v_cf_eq15: theory::compaction_front_speed(p, p0, rho_p, phi0, phi_comp),
+        theta_plateau_eq24_iso: theory::plateau_isothermal(phi0, phi_comp, p0, p_r),
+        theta_plateau_eq24_noniso: theory::plateau_nonisothermal(
+            phi0,
+            phi_comp,
+            p0,
+            p_r,
+            t_r,
+            case.gas.t0,
+        ),
+    }
+}
