@@ -460,20 +460,13 @@ fn run_in<const D: usize>(case: &DemCase, ctx: &RunContext) -> Result<RunReport>
         write_profile_plot::<D>(case, &profile_history, dir)?;
     }
 
-    let collision = (case.initial.setup == Setup::Collision).then(|| {
-        let after = velocities_by_id(&sim.parcels);
-        Restitution {
-            pair: -(after[1] - after[0]) / (initial_velocity[1] - initial_velocity[0]),
-            wall: -after[2] / initial_velocity[2],
-        }
-    });
     let results = Ran {
         sim: &sim,
         contact_time: t_c,
         packing: prepared.packing,
         phi_local_initial: &phi_local_initial,
+        initial_velocity: &initial_velocity,
         solve_seconds,
-        restitution: collision,
     }
     .results(case);
     Ok(RunReport {
@@ -492,9 +485,10 @@ struct Ran<'a, const D: usize> {
     /// The packing generator's largest relative overlap, steps and seconds.
     packing: Option<(f64, u64, f64)>,
     phi_local_initial: &'a [f64],
+    /// x-velocity of each parcel by id at t = 0 (m/s).
+    initial_velocity: &'a [f64],
     /// The time loop's seconds.
     solve_seconds: f64,
-    restitution: Option<Restitution>,
 }
 
 impl<const D: usize> Ran<'_, D> {
@@ -525,7 +519,17 @@ impl<const D: usize> Ran<'_, D> {
             parcel_steps_per_second: (sim.steps > 0 && self.solve_seconds > 0.0)
                 .then(|| n as f64 * sim.steps as f64 / self.solve_seconds),
             neighbour_rebuilds: sim.rebuilds,
-            restitution_measured: self.restitution,
+            restitution_measured: (case.initial.setup == Setup::Collision)
+                .then(|| self.restitution()),
+        }
+    }
+
+    /// The collision test's restitution: the pair (ids 0, 1) and the parcel at the wall (2).
+    fn restitution(&self) -> Restitution {
+        let (before, after) = (self.initial_velocity, velocities_by_id(&self.sim.parcels));
+        Restitution {
+            pair: -(after[1] - after[0]) / (before[1] - before[0]),
+            wall: -after[2] / before[2],
         }
     }
 }
