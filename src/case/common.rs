@@ -3,9 +3,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::gas::{ReconstructionName, RiemannName};
 use super::keys::{self, Field, Slot, absent};
 use super::{Invalid, num, require_positive};
+use crate::gas::{ReconstructionKind, RiemannKind};
 
 /// `[gas]`: the ideal gas and the ambient state ahead of the shock (SI units).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -150,19 +150,19 @@ const GAS_KEYS: &[&str] = &["reconstruction", "riemann", "cfl"];
 /// The keys of [`NumericsModel::Dem`].
 const DEM_KEYS: &[&str] = &["dt_fraction", "skin"];
 
-impl Field for ReconstructionName {}
-impl Field for RiemannName {}
+impl Field for ReconstructionKind {}
+impl Field for RiemannKind {}
 
 /// `[numerics]`: the gas solver's and the DEM's choices.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(remote = "Self", deny_unknown_fields, default, bound = "")]
 pub struct Numerics<M: NumericsModel> {
     /// Reconstruction of the gas's face states.
-    #[serde(skip_serializing_if = "absent::<ReconstructionName, _>")]
-    pub reconstruction: M::Gas<ReconstructionName>,
+    #[serde(skip_serializing_if = "absent::<ReconstructionKind, _>")]
+    pub reconstruction: M::Gas<ReconstructionKind>,
     /// Approximate Riemann solver of the gas's face fluxes.
-    #[serde(skip_serializing_if = "absent::<RiemannName, _>")]
-    pub riemann: M::Gas<RiemannName>,
+    #[serde(skip_serializing_if = "absent::<RiemannKind, _>")]
+    pub riemann: M::Gas<RiemannKind>,
     /// Courant number of the gas step in (0, 1].
     #[serde(skip_serializing_if = "absent::<f64, _>")]
     pub cfl: M::Gas<f64>,
@@ -177,8 +177,8 @@ pub struct Numerics<M: NumericsModel> {
 impl<M: NumericsModel> Default for Numerics<M> {
     fn default() -> Self {
         Numerics {
-            reconstruction: Slot::new(ReconstructionName::Weno5),
-            riemann: Slot::new(RiemannName::Hll),
+            reconstruction: Slot::new(ReconstructionKind::Weno5),
+            riemann: Slot::new(RiemannKind::Hll),
             cfl: Slot::new(0.5),
             dt_fraction: Slot::new(0.05),
             skin: Slot::new(100e-6),

@@ -288,23 +288,6 @@ impl BoundarySpec {
     }
 }
 
-/// Reconstruction names of the case file.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum ReconstructionName {
-    Weno5,
-    Wenoz,
-    FirstOrder,
-}
-
-/// Riemann-solver names of the case file.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum RiemannName {
-    Hll,
-    Hllc,
-}
-
 impl NumericsModel for GasCase {
     type Gas<T: Field> = T;
     type Dem<T: Field> = Absent;

@@ -4,9 +4,7 @@
 use std::path::Path;
 
 use crate::case::GasCase;
-use crate::case::gas::{
-    BoundaryKind, InitialKind, PorosityProfile, ReconstructionName, RiemannName, StateSpec,
-};
+use crate::case::gas::{BoundaryKind, InitialKind, PorosityProfile, StateSpec};
 use crate::drivers::results::{GasResults, L1Error, Reflection, to_map};
 use crate::drivers::{RunContext, RunReport};
 
@@ -21,7 +19,7 @@ use crate::gas::law::Primitive;
 use crate::gas::porosity::Porosity;
 use crate::gas::profile::Profile;
 use crate::gas::reference::Reference;
-use crate::gas::solver::{Numerics, ReconstructionKind, RiemannKind, Scales, Solver};
+use crate::gas::solver::{Numerics, Scales, Solver};
 use crate::output::csv::CsvWriter;
 use crate::output::plot::{self, Chart, Series, Style};
 use crate::output::progress::Progress;
@@ -137,11 +135,11 @@ pub fn setup<const D: usize>(case: &GasCase) -> Result<Setup<D>> {
         high: std::array::from_fn(|k| face(k, b.axis(k).1, x_hi)),
     };
     let porosity = porosity(case, &grid, &boundaries);
-    let numerics = numerics(
-        case.numerics.reconstruction,
-        case.numerics.riemann,
-        case.numerics.cfl,
-    );
+    let numerics = Numerics {
+        reconstruction: case.numerics.reconstruction,
+        riemann: case.numerics.riemann,
+        cfl: case.numerics.cfl,
+    };
     let dx = grid.dx[0];
     let scales = scales(&init, &gas);
     let solver = Solver::new(grid, gas, numerics, boundaries, porosity, scales, |x| {
@@ -240,22 +238,6 @@ fn reference(
             Some(Reference::Wave(wave))
         }
         _ => None,
-    }
-}
-
-/// The solver's numerics from the case-file names.
-pub fn numerics(reconstruction: ReconstructionName, riemann: RiemannName, cfl: f64) -> Numerics {
-    Numerics {
-        reconstruction: match reconstruction {
-            ReconstructionName::Weno5 => ReconstructionKind::Weno5,
-            ReconstructionName::Wenoz => ReconstructionKind::WenoZ,
-            ReconstructionName::FirstOrder => ReconstructionKind::FirstOrder,
-        },
-        riemann: match riemann {
-            RiemannName::Hll => RiemannKind::Hll,
-            RiemannName::Hllc => RiemannKind::Hllc,
-        },
-        cfl,
     }
 }
 
@@ -504,15 +486,8 @@ fn results<const D: usize>(
             e
         }),
         reflection: reflection(case, solver, profile, reference),
-        reconstruction: match n.reconstruction {
-            ReconstructionKind::Weno5 => "weno5",
-            ReconstructionKind::WenoZ => "wenoz",
-            ReconstructionKind::FirstOrder => "first-order",
-        },
-        riemann: match n.riemann {
-            RiemannKind::Hll => "hll",
-            RiemannKind::Hllc => "hllc",
-        },
+        reconstruction: n.reconstruction,
+        riemann: n.riemann,
     }
 }
 

@@ -23,6 +23,7 @@ use crate::output;
 /// Where and how a run writes, and on how many threads.
 #[derive(Debug, Clone)]
 pub struct RunContext {
+    /// The output folder (created if missing).
     pub out_dir: PathBuf,
     /// No progress bar, no status lines.
     pub quiet: bool,
@@ -33,9 +34,11 @@ pub struct RunContext {
 /// What a model's driver reports back.
 #[derive(Debug, Clone, Default)]
 pub struct RunReport {
+    /// Steps the model took (gas steps for CMP-PIC).
     pub steps: u64,
     /// Time of the solve itself (the time loop), s.
     pub wall_seconds: f64,
+    /// The packing seed, for models that have one.
     pub seed: Option<u64>,
     /// The model's own results (its [`results`] struct as JSON), written into
     /// `summary.json` after the common fields.

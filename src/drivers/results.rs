@@ -12,6 +12,7 @@ use serde::Serialize;
 use serde_json::{Map, Value};
 
 use crate::error::{Error, Result};
+use crate::gas::{ReconstructionKind, RiemannKind};
 
 /// The fields every `summary.json` opens with.
 #[derive(Debug, Clone, Serialize)]
@@ -118,9 +119,9 @@ pub struct GasResults {
     #[serde(flatten)]
     pub reflection: Option<Reflection>,
     /// `numerics.reconstruction`: `weno5`, `wenoz` or `first-order`.
-    pub reconstruction: &'static str,
+    pub reconstruction: ReconstructionKind,
     /// `numerics.riemann`: `hll` or `hllc`.
-    pub riemann: &'static str,
+    pub riemann: RiemannKind,
 }
 
 /// Σ |q − q_exact| Δx over the cells, per variable, against the cell averages of the

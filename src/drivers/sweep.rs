@@ -14,12 +14,17 @@ use crate::theory;
 /// One row of `sweep.csv`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SweepRow {
+    /// The Table 1 case name (C-1.56-0.5).
     pub case: String,
+    /// Incident shock Mach number M_s.
     pub mach: f64,
+    /// Initial solid fraction φ0 (3D-equivalent).
     pub phi0: f64,
     /// The run's steady plateau (None if the run had no valid window).
     pub theta_plateau: Option<f64>,
+    /// Eq 24's isothermal plateau.
     pub theta_plateau_iso: f64,
+    /// Eq 25's non-isothermal plateau.
     pub theta_plateau_noniso: f64,
 }
 

@@ -1,23 +1,31 @@
 //! The numerical choices of a gas run: reconstruction, Riemann solver, Courant number, and the
 //! reference scales that make the WENO regulariser dimensionless.
 
+use serde::{Deserialize, Serialize};
+
 use super::recon::weno5::EPS_JIANG_SHU;
 
-/// Which reconstruction the stepper uses.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// Which reconstruction the stepper uses (`numerics.reconstruction` in case files:
+/// `weno5`, `wenoz`, `first-order`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum ReconstructionKind {
-    /// WENO5, Jiang-Shu weights.
+    /// WENO5, Jiang-Shu weights (the default).
+    #[default]
     Weno5,
     /// WENO5, WENO-Z weights.
+    #[serde(rename = "wenoz")]
     WenoZ,
     /// Piecewise constant (first order).
     FirstOrder,
 }
 
-/// Which Riemann solver the stepper uses.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// Which Riemann solver the stepper uses (`numerics.riemann`: `hll`, `hllc`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum RiemannKind {
-    /// HLL with Einfeldt's speeds.
+    /// HLL with Einfeldt's speeds (the default).
+    #[default]
     Hll,
     /// HLLC.
     Hllc,

@@ -32,10 +32,3 @@ pub fn write_json(path: &Path, value: &serde_json::Value) -> Result<()> {
     let text = serde_json::to_string_pretty(value).map_err(|e| Error::Output(e.to_string()))?;
     write_file(path, &(text + "\n"))
 }
-
-/// A finite f64 as JSON, `null` for NaN or infinity (which JSON cannot hold).
-pub fn json_number(v: f64) -> serde_json::Value {
-    serde_json::Number::from_f64(v)
-        .map(serde_json::Value::Number)
-        .unwrap_or(serde_json::Value::Null)
-}

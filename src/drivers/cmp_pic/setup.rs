@@ -149,11 +149,11 @@ pub fn gas_solver<const D: usize>(case: &CmpPicCase) -> Result<Solver<D>> {
         velocity: gas.sound_speed(reference.rho, reference.p),
         p: reference.p,
     };
-    let numerics = crate::drivers::gas::numerics(
-        case.numerics.reconstruction,
-        case.numerics.riemann,
-        case.numerics.cfl,
-    );
+    let numerics = crate::gas::Numerics {
+        reconstruction: case.numerics.reconstruction,
+        riemann: case.numerics.riemann,
+        cfl: case.numerics.cfl,
+    };
     let dx = grid.dx[0];
     let gas_velocity = case.initial.gas_velocity;
     Solver::new(grid, gas, numerics, boundaries, porosity, scales, |x| {
