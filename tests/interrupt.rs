@@ -42,18 +42,24 @@ fn last_time(path: &std::path::Path) -> f64 {
     last.split(',').next().unwrap().parse().unwrap()
 }
 
+/// Whether a CSV time and the message's 7-digit one are the same time.
+fn same_time(csv: f64, message: f64) -> bool {
+    (csv - message).abs() <= 5e-7 * message
+}
+
 #[test]
 fn ctrl_c_stops_a_gas_run_with_its_last_state_written() {
     let (t, out) = interrupt("validation/sod", &["time.t_end=1e4"], 1e4);
-    // the last profile and history rows are the state at the interruption
-    assert_eq!(last_time(&out.join("profiles.csv")), t);
-    assert_eq!(last_time(&out.join("history.csv")), t);
+    // the last profile and history rows are the state at the interruption (the message
+    // gives its time to 7 digits)
+    assert!(same_time(last_time(&out.join("profiles.csv")), t));
+    assert!(same_time(last_time(&out.join("history.csv")), t));
 }
 
 #[test]
 fn ctrl_c_stops_a_dem_run_with_its_last_state_written() {
     let (t, out) = interrupt("validation/dem-binary-collision", &["time.t_end=1e3"], 1e3);
-    assert_eq!(last_time(&out.join("parcels.csv")), t);
+    assert!(same_time(last_time(&out.join("parcels.csv")), t));
 }
 
 #[test]
