@@ -55,13 +55,26 @@ pub enum Error {
         /// The output folder.
         dir: PathBuf,
     },
+    /// An ensemble was stopped by Ctrl-C: its finished members are kept and its
+    /// interrupted ones checkpointed (exit code 130).
+    #[error(
+        "interrupted; finished members kept in {dir}, interrupted ones checkpointed; \
+         continue with `shockbed run --restart {dir}`",
+        dir = dir.display()
+    )]
+    EnsembleInterrupted {
+        /// The ensemble's folder.
+        dir: PathBuf,
+    },
 }
 
 fn resume(checkpoint: &Option<PathBuf>, dir: &std::path::Path) -> String {
     checkpoint.as_ref().map_or(String::new(), |c| {
         format!(
-            "; checkpoint written to {}; continue with `shockbed run --restart {} --out NEW_DIR`",
+            "; checkpoint written to {}; continue with `shockbed run --restart {}` (in place) or \
+             `shockbed run --restart {} --out NEW_DIR`",
             c.display(),
+            dir.display(),
             dir.display()
         )
     })
@@ -172,7 +185,7 @@ impl Error {
     pub fn exit_code(&self) -> i32 {
         match self {
             Error::Case(_) => 2,
-            Error::Interrupted { .. } => 130,
+            Error::Interrupted { .. } | Error::EnsembleInterrupted { .. } => 130,
             _ => 1,
         }
     }

@@ -8,13 +8,13 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 use shockbed::Error;
 use shockbed::case::{self, CaseError, Source, builtin};
 use shockbed::drivers::sweep;
-use shockbed::drivers::{RunContext, restart_case, run_case};
+use shockbed::drivers::{RunContext, ensemble, restart_case, run_case};
 use shockbed::theory::{self, PaperConstants, TheoryInputs, TheoryRow};
 
 /// Shock waves driving gas through granular media: closed-form theory, the single-phase
 /// infiltration model, and CMP-PIC (gas and DEM parcels coupled four-way).
 #[derive(Parser)]
-#[command(version, about, long_about = None, after_help = "Examples:\n  shockbed run\n  shockbed run --case infiltration/C-1.56-0.65 --set numerics.scheme=implicit --set numerics.dt=1e-5\n  shockbed show-case infiltration/C-1.56-0.5 > my.toml && shockbed run my.toml --out out/my\n  shockbed run --case cmp-pic/C-1.56-0.5-quick --out out/q && shockbed run --restart out/q --set time.t_end=4e-3 --out out/q-longer\n  shockbed theory --all --format csv\n  shockbed sweep --model infiltration --over table1 --out out/sweep")]
+#[command(version, about, long_about = None, after_help = "Examples:\n  shockbed run\n  shockbed run --case infiltration/C-1.56-0.65 --set numerics.scheme=implicit --set numerics.dt=1e-5\n  shockbed show-case infiltration/C-1.56-0.5 > my.toml && shockbed run my.toml --out out/my\n  shockbed run --case cmp-pic/C-1.56-0.5-quick --out out/q && shockbed run --restart out/q --set time.t_end=4e-3 --out out/q-longer\n  shockbed run --case cmp-pic/C-1.56-0.5-quick --realizations 5 --out out/q5\n  shockbed theory --all --format csv\n  shockbed sweep --model infiltration --over table1 --out out/sweep")]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -29,11 +29,16 @@ enum Command {
         /// A built-in case by name (see `shockbed cases`).
         #[arg(long, conflicts_with = "file")]
         case: Option<String>,
-        /// Continue the cmp-pic run in this output folder from its checkpoint.bin (with
-        /// its case.toml and any --set, e.g. a later time.t_end); needs --out.
-        #[arg(long, value_name = "DIR", conflicts_with_all = ["file", "case"], requires = "out")]
+        /// Continue the cmp-pic run (or the ensemble) in this output folder from its
+        /// checkpoint.bin (with its case.toml and any --set, e.g. a later time.t_end): in
+        /// place, or into --out.
+        #[arg(long, value_name = "DIR", conflicts_with_all = ["file", "case"])]
         restart: Option<PathBuf>,
-        /// Output folder (default out/<case name>/).
+        /// Run N packings (seeds initial.seed … initial.seed + N − 1), each in
+        /// OUT/seed-<S>/, and write their statistics (ensemble.json, members.csv, plots/).
+        #[arg(long, value_name = "N")]
+        realizations: Option<usize>,
+        /// Output folder (default out/<case name>/; with --restart, the restarted folder).
         #[arg(long)]
         out: Option<PathBuf>,
         #[command(flatten)]
@@ -151,9 +156,10 @@ fn execute(command: Command) -> Result<(), Error> {
             file,
             case,
             restart,
+            realizations,
             out,
             options,
-        } => run(file, case, restart, out, &options),
+        } => run(file, case, restart, realizations, out, &options),
         Command::Cases => {
             let cases = builtin::all();
             let width = cases.iter().map(|c| c.name.len()).max().unwrap_or(0);
@@ -221,6 +227,7 @@ fn run(
     file: Option<PathBuf>,
     case: Option<String>,
     restart: Option<PathBuf>,
+    realizations: Option<usize>,
     out: Option<PathBuf>,
     options: &RunOptions,
 ) -> Result<(), Error> {
@@ -241,13 +248,33 @@ fn run(
         (None, None, None) => builtin::find(builtin::DEFAULT_CASE)?.source(),
     };
     let case = case::load(&source, &options.set)?;
-    let out_dir = out.unwrap_or_else(|| PathBuf::from("out").join(case.name()));
+    let out_dir = out
+        .or_else(|| restart.clone())
+        .unwrap_or_else(|| PathBuf::from("out").join(case.name()));
     let ctx = RunContext {
         out_dir: out_dir.clone(),
         quiet: options.quiet,
         threads: options.threads()?,
     };
     shockbed::drivers::interrupt::install();
+    let realizations = match (realizations, &restart) {
+        (Some(n), _) => Some(n),
+        (None, Some(dir)) => ensemble::size(dir)?,
+        (None, None) => None,
+    };
+    if let Some(n) = realizations {
+        let summary = ensemble::run(&case, n, &ctx)?;
+        if !options.quiet {
+            eprintln!(
+                "{}: {} of {} packings finished; statistics in {}",
+                case.name(),
+                summary.finished,
+                summary.realizations,
+                out_dir.join(ensemble::MANIFEST).display()
+            );
+        }
+        return Ok(());
+    }
     let report = match &restart {
         Some(dir) => restart_case(&case, &ctx, dir)?,
         None => run_case(&case, &ctx)?,

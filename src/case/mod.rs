@@ -44,6 +44,27 @@ pub enum Case {
 }
 
 impl Case {
+    /// The random seed of the packing (`initial.seed`), for the models that have one.
+    pub fn seed(&self) -> Option<u64> {
+        match self {
+            Case::Dem(c) => Some(c.initial.seed),
+            Case::CmpPic(c) => Some(c.initial.seed),
+            Case::Infiltration(_) | Case::Gas(_) => None,
+        }
+    }
+
+    /// The same case on another packing (`initial.seed = seed`); `None` for a model
+    /// without one.
+    pub fn with_seed(&self, seed: u64) -> Option<Case> {
+        let mut case = self.clone();
+        match &mut case {
+            Case::Dem(c) => c.initial.seed = seed,
+            Case::CmpPic(c) => c.initial.seed = seed,
+            Case::Infiltration(_) | Case::Gas(_) => return None,
+        }
+        Some(case)
+    }
+
     /// The case's `name`.
     pub fn name(&self) -> &str {
         match self {

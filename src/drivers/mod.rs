@@ -5,6 +5,7 @@
 
 pub mod cmp_pic;
 pub mod dem;
+pub mod ensemble;
 pub mod gas;
 pub mod infiltration;
 pub mod interrupt;
@@ -61,17 +62,11 @@ pub fn restart_case(case: &Case, ctx: &RunContext, from: &Path) -> Result<RunRep
         ))
         .into());
     }
-    if same_folder(from, &ctx.out_dir) {
-        return Err(CaseError::Argument(format!(
-            "--restart {}: --out must name a new folder, not the one restarted from",
-            from.display()
-        ))
-        .into());
-    }
     run_or_restart(case, ctx, Some(from))
 }
 
-fn same_folder(a: &Path, b: &Path) -> bool {
+/// Whether two paths name the same folder.
+pub(crate) fn same_folder(a: &Path, b: &Path) -> bool {
     match (a.canonicalize(), b.canonicalize()) {
         (Ok(a), Ok(b)) => a == b,
         _ => a == b,

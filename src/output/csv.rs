@@ -37,6 +37,38 @@ impl CsvWriter {
         Ok(w)
     }
 
+    /// Continues the table at `path`, written earlier with the same `header`: keeps the
+    /// header and the rows whose first column (t) passes `keep`, drops the rest (written
+    /// after the state a run continues from), and appends from there. A missing file or
+    /// another header is [`Error::Output`].
+    pub fn resume(path: &Path, header: &[&str], keep: impl Fn(f64) -> bool) -> Result<CsvWriter> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        let mut lines = text.lines();
+        let expected = header.join(",");
+        if lines.next() != Some(expected.as_str()) {
+            return Err(Error::Output(format!(
+                "{}: not a table with the header {expected}; cannot continue it",
+                path.display()
+            )));
+        }
+        // written beside it and renamed over it, so a crash leaves the old table whole (the
+        // open handle follows the rename)
+        let mut temporary = path.as_os_str().to_owned();
+        temporary.push(".tmp");
+        let temporary = PathBuf::from(temporary);
+        let mut w = CsvWriter::create(&temporary, header)?;
+        for line in lines {
+            let t = line.split(',').next().and_then(|t| t.parse::<f64>().ok());
+            if t.is_some_and(&keep) {
+                w.write_line(line)?;
+            }
+        }
+        w.flush()?;
+        std::fs::rename(&temporary, path).map_err(|e| Error::io(path, e))?;
+        w.path = path.to_path_buf();
+        Ok(w)
+    }
+
     fn write_line(&mut self, line: &str) -> Result<()> {
         writeln!(self.out, "{line}").map_err(|e| Error::io(&self.path, e))
     }
@@ -69,16 +101,21 @@ impl CsvWriter {
     /// One row of numbers where NaN marks a value not defined at this record (written as an
     /// empty field, e.g. a front that has not formed yet); infinities are refused.
     pub fn sparse_row(&mut self, values: &[f64]) -> Result<()> {
-        let mut line = String::new();
+        self.labelled_sparse_row(&[], values)
+    }
+
+    /// [`CsvWriter::sparse_row`] led by text columns.
+    pub fn labelled_sparse_row(&mut self, labels: &[&str], values: &[f64]) -> Result<()> {
+        let mut line = labels.join(",");
         for (i, v) in values.iter().enumerate() {
             if v.is_infinite() {
                 return Err(Error::Output(format!(
                     "{}: refusing to write infinite {} = {v}",
                     self.path.display(),
-                    self.header[i]
+                    self.header[labels.len() + i]
                 )));
             }
-            if i > 0 {
+            if !line.is_empty() || i > 0 {
                 line.push(',');
             }
             if !v.is_nan() {

@@ -17,17 +17,22 @@ pub enum Style {
     Dashed,
     /// A filled circle at each point, no line.
     Markers,
+    /// A translucent filled polygon through the points (a band: its upper edge left to
+    /// right, then its lower edge right to left; see [`Series::band`]).
+    Band,
 }
 
 /// One curve or point set.
 #[derive(Debug, Clone)]
 pub struct Series {
-    /// Legend entry.
+    /// Legend entry (none when empty).
     pub label: String,
     /// (x, y) in data units; non-finite points are skipped.
     pub points: Vec<(f64, f64)>,
     /// How the series is drawn.
     pub style: Style,
+    /// Palette index of its colour; `None`: its position in the chart.
+    pub colour: Option<usize>,
 }
 
 impl Series {
@@ -37,6 +42,26 @@ impl Series {
             label: label.into(),
             points,
             style,
+            colour: None,
+        }
+    }
+
+    /// The band between `lower` and `upper` over `x` (e.g. mean ± 1σ), where all three are
+    /// finite.
+    pub fn band(label: impl Into<String>, x: &[f64], lower: &[f64], upper: &[f64]) -> Series {
+        let finite: Vec<usize> = (0..x.len())
+            .filter(|&i| x[i].is_finite() && lower[i].is_finite() && upper[i].is_finite())
+            .collect();
+        let mut points: Vec<(f64, f64)> = finite.iter().map(|&i| (x[i], upper[i])).collect();
+        points.extend(finite.iter().rev().map(|&i| (x[i], lower[i])));
+        Series::new(label, points, Style::Band)
+    }
+
+    /// The same series drawn in palette colour `index`.
+    pub fn coloured(self, index: usize) -> Series {
+        Series {
+            colour: Some(index),
+            ..self
         }
     }
 }
@@ -131,7 +156,7 @@ fn draw(path: &Path, chart: &Chart) -> std::result::Result<(), Box<dyn std::erro
         .axis_desc_style(("sans-serif", 18))
         .draw()?;
     for (i, s) in chart.series.iter().enumerate() {
-        let color = Palette99::pick(i).to_rgba();
+        let color = Palette99::pick(s.colour.unwrap_or(i)).to_rgba();
         let pts = s
             .points
             .iter()
@@ -143,10 +168,16 @@ fn draw(path: &Path, chart: &Chart) -> std::result::Result<(), Box<dyn std::erro
                 ctx.draw_series(DashedLineSeries::new(pts, 8, 5, color.stroke_width(2)))?
             }
             Style::Markers => ctx.draw_series(pts.map(|p| Circle::new(p, 4, color.filled())))?,
+            Style::Band => ctx.draw_series(std::iter::once(Polygon::new(
+                pts.collect::<Vec<_>>(),
+                color.mix(0.25).filled(),
+            )))?,
         };
-        drawn.label(s.label.as_str()).legend(move |(x, y)| {
-            PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(3))
-        });
+        if !s.label.is_empty() {
+            drawn.label(s.label.as_str()).legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(3))
+            });
+        }
     }
     ctx.configure_series_labels()
         .background_style(WHITE.mix(0.85))

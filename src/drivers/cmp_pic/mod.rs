@@ -7,10 +7,10 @@ use std::time::Instant;
 
 use crate::case::cmp_pic::{CmpPicCase, GasStart};
 use crate::drivers::results::{CmpPicResults, Restart, Seconds, to_map};
-use crate::drivers::{RunContext, RunReport};
+use crate::drivers::{RunContext, RunReport, same_folder};
 
 use super::run_loop::{
-    self, Control, Cursor, End, Ending, Finish, History, Model, Schedule, Targets,
+    self, Control, Cursor, End, Ending, Finish, History, LANDING, Model, Schedule, Targets,
 };
 use crate::error::Result;
 use crate::output::csv::{CsvWriter, format_number};
@@ -360,8 +360,14 @@ fn front_settings(case: &CmpPicCase, bed: &Bed) -> FrontSettings {
     }
 }
 
-/// The open tables of a run starting from `start`.
-fn outputs(case: &CmpPicCase, dir: &Path, start: &DriverState) -> Result<Outputs> {
+/// The open tables of a run starting from `start`: new ones, or, for a run continued in
+/// place from its checkpoint at `continued`, the folder's own tables cut back to that time.
+fn outputs(
+    case: &CmpPicCase,
+    dir: &Path,
+    start: &DriverState,
+    continued: Option<f64>,
+) -> Result<Outputs> {
     if case.output.vtk {
         output::create_dir(&dir.join("vtk"))?;
     }
@@ -369,16 +375,33 @@ fn outputs(case: &CmpPicCase, dir: &Path, start: &DriverState) -> Result<Outputs
     history_header.extend(case.output.probes.iter().map(|&p| probe_column(p)));
     history_header.extend(HISTORY_TOTALS.iter().map(|s| s.to_string()));
     let history_header: Vec<&str> = history_header.iter().map(String::as_str).collect();
+    // the tables keep what came before the checkpoint's time t0, and the history its record
+    // at t0 if it is one of the checkpoint's (not the last-state row of an interruption)
+    let recorded_at = |t0: f64| start.records.last().is_some_and(|r| r.t == t0);
+    let table = |file: &str, header: &[&str], keep_at_start: bool| match continued {
+        None => CsvWriter::create(&dir.join(file), header),
+        Some(t0) => CsvWriter::resume(&dir.join(file), header, |t| {
+            t < t0 || (keep_at_start && t == t0 && recorded_at(t0))
+        }),
+    };
     let parcels = case
         .output
         .parcels
-        .then(|| CsvWriter::create(&dir.join("parcels.csv"), &output::parcels::HEADER))
+        .then(|| table("parcels.csv", &output::parcels::HEADER, false))
         .transpose()?;
+    let vtk = match continued {
+        Some(t0) if case.output.vtk => {
+            let mut parts = pvd::read_parts(&dir.join("vtk").join("series.pvd"))?;
+            parts.retain(|(t, _)| *t < t0);
+            parts
+        }
+        _ => Vec::new(),
+    };
     Ok(Outputs {
-        profiles: CsvWriter::create(&dir.join("profiles.csv"), &PROFILE_HEADER)?,
-        history: CsvWriter::create(&dir.join("history.csv"), &history_header)?,
+        profiles: table("profiles.csv", &PROFILE_HEADER, false)?,
+        history: table("history.csv", &history_header, true)?,
         parcels,
-        vtk: Vec::new(),
+        vtk,
         records: start.records.clone(),
         probe_pressures: vec![vec![f64::NAN; case.output.probes.len()]; start.records.len()],
         snapshot_offset: start.snapshots,
@@ -396,6 +419,7 @@ fn run_in<const D: usize>(
     let (mut sim, start) = start::<D>(case, from)?;
     let setup_seconds = setup_start.elapsed().as_secs_f64();
     let t_start = sim.time();
+    let continued = from.is_some_and(|f| same_folder(f, dir));
     let margin_stop = case.initial.gas == GasStart::Shock && case.time.stop_margin > 0.0;
     let mut observer = Observer {
         context: Context {
@@ -403,14 +427,23 @@ fn run_in<const D: usize>(
             dir,
             settings: front_settings(case, &start.bed),
         },
-        out: outputs(case, dir, &start)?,
+        out: outputs(case, dir, &start, continued.then_some(t_start))?,
         checkpoint: dir.join(checkpoint::FILE),
         wall: margin_stop.then(|| case.tube_length() - case.time.stop_margin),
         stopped_by_front: false,
         final_front: None,
         start,
     };
-    observer.context.snapshot(&sim, &mut observer.out)?;
+    // a run continued in place writes its start again only where an uninterrupted run has
+    // a snapshot (an output time), so that its files are the uninterrupted run's
+    let at_output = case
+        .output
+        .times
+        .iter()
+        .any(|&ts| (t_start - ts).abs() <= LANDING * ts);
+    if !continued || at_output {
+        observer.context.snapshot(&sim, &mut observer.out)?;
+    }
     if from.is_none() {
         observer.context.record(&sim, &mut observer.out)?;
     }
