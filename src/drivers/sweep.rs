@@ -106,65 +106,71 @@ fn write_outputs(out: &Path, rows: &[SweepRow]) -> Result<()> {
     machs.sort_by(f64::total_cmp);
     machs.dedup();
     for mach in machs {
-        // Table 1's measured P_r and φc along this Mach number's rows, interpolated in φ0.
-        let table: Vec<theory::Table1Row> = theory::table1()
-            .into_iter()
-            .filter(|r| r.mach == mach)
-            .collect();
-        let p_r_of = |phi0: f64| interpolate(&table, phi0, |r| r.p_r_bar * 1e5);
-        let phi_comp_of = |phi0: f64| interpolate(&table, phi0, |r| r.phi_comp);
-        let phis: Vec<f64> = rows
-            .iter()
-            .filter(|r| r.mach == mach)
-            .map(|r| r.phi0)
-            .collect();
-        let (lo, hi) = phis
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &p| {
-                (a.min(p), b.max(p))
-            });
-        let curve = |iso: bool| -> Vec<(f64, f64)> {
-            (0..=50)
-                .map(|k| {
-                    let phi0 = if hi > lo {
-                        lo + (hi - lo) * k as f64 / 50.0
-                    } else {
-                        lo
-                    };
-                    let c = theory::PaperConstants::default();
-                    let (p_r, phi_c) = (p_r_of(phi0), phi_comp_of(phi0));
-                    let th = if iso {
-                        theory::plateau_isothermal(phi0, phi_c, c.p0, p_r)
-                    } else {
-                        let t_r = theory::reflected_temperature(mach, c.gamma, c.t0);
-                        theory::plateau_nonisothermal(phi0, phi_c, c.p0, p_r, t_r, c.t0)
-                    };
-                    (phi0, th)
-                })
-                .collect()
-        };
-        if hi > lo {
-            chart.series.push(Series::new(
-                format!("Eq 24 isothermal, Ms = {mach}"),
-                curve(true),
-                Style::Line,
-            ));
-            chart.series.push(Series::new(
-                format!("Eq 24-25 non-isothermal, Ms = {mach}"),
-                curve(false),
-                Style::Dashed,
-            ));
-        }
-        chart.series.push(Series::new(
-            format!("single-phase solver, Ms = {mach}"),
-            rows.iter()
-                .filter(|r| r.mach == mach)
-                .filter_map(|r| r.theta_plateau.map(|t| (r.phi0, t)))
-                .collect(),
-            Style::Markers,
-        ));
+        add_mach_series(&mut chart, rows, mach);
     }
     plot::write_png(&plots.join("theta_plateau_vs_phi0.png"), &chart)
+}
+
+/// Fig. 7's curves of one Mach number: Eq 24 and Eqs 24-25 over the rows' φ0 range
+/// (Table 1's P_r and φc interpolated in φ0), and the solver's plateaus.
+fn add_mach_series(chart: &mut Chart, rows: &[SweepRow], mach: f64) {
+    // Table 1's measured P_r and φc along this Mach number's rows, interpolated in φ0.
+    let table: Vec<theory::Table1Row> = theory::table1()
+        .into_iter()
+        .filter(|r| r.mach == mach)
+        .collect();
+    let p_r_of = |phi0: f64| interpolate(&table, phi0, |r| r.p_r_bar * 1e5);
+    let phi_comp_of = |phi0: f64| interpolate(&table, phi0, |r| r.phi_comp);
+    let phis: Vec<f64> = rows
+        .iter()
+        .filter(|r| r.mach == mach)
+        .map(|r| r.phi0)
+        .collect();
+    let (lo, hi) = phis
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &p| {
+            (a.min(p), b.max(p))
+        });
+    let curve = |iso: bool| -> Vec<(f64, f64)> {
+        (0..=50)
+            .map(|k| {
+                let phi0 = if hi > lo {
+                    lo + (hi - lo) * k as f64 / 50.0
+                } else {
+                    lo
+                };
+                let c = theory::PaperConstants::default();
+                let (p_r, phi_c) = (p_r_of(phi0), phi_comp_of(phi0));
+                let th = if iso {
+                    theory::plateau_isothermal(phi0, phi_c, c.p0, p_r)
+                } else {
+                    let t_r = theory::reflected_temperature(mach, c.gamma, c.t0);
+                    theory::plateau_nonisothermal(phi0, phi_c, c.p0, p_r, t_r, c.t0)
+                };
+                (phi0, th)
+            })
+            .collect()
+    };
+    if hi > lo {
+        chart.series.push(Series::new(
+            format!("Eq 24 isothermal, Ms = {mach}"),
+            curve(true),
+            Style::Line,
+        ));
+        chart.series.push(Series::new(
+            format!("Eq 24-25 non-isothermal, Ms = {mach}"),
+            curve(false),
+            Style::Dashed,
+        ));
+    }
+    chart.series.push(Series::new(
+        format!("single-phase solver, Ms = {mach}"),
+        rows.iter()
+            .filter(|r| r.mach == mach)
+            .filter_map(|r| r.theta_plateau.map(|t| (r.phi0, t)))
+            .collect(),
+        Style::Markers,
+    ));
 }
 
 /// Piecewise-linear interpolation of `value` over rows sorted by φ0.
