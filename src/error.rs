@@ -35,6 +35,10 @@ pub enum Error {
     /// Writing an output (plot, CSV, JSON) failed for a reason other than I/O (exit code 1).
     #[error("output: {0}")]
     Output(String),
+    /// A restart that cannot be: no checkpoint there, or one written for another case
+    /// (bad input, exit code 2).
+    #[error("{0}")]
+    Restart(String),
     /// A checkpoint file exists but cannot be used: corrupt, truncated, or of another
     /// version (exit code 1).
     #[error("{}: not a usable checkpoint: {message}", path.display())]
@@ -184,7 +188,7 @@ impl Error {
     /// 1 for a failed run.
     pub fn exit_code(&self) -> i32 {
         match self {
-            Error::Case(_) => 2,
+            Error::Case(_) | Error::Restart(_) => 2,
             Error::Interrupted { .. } | Error::EnsembleInterrupted { .. } => 130,
             _ => 1,
         }

@@ -17,7 +17,6 @@ use std::path::Path;
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 
-use crate::case::CaseError;
 use crate::error::{Error, Result};
 
 /// The first bytes of every checkpoint.
@@ -72,7 +71,7 @@ pub fn write<P: Serialize>(path: &Path, version: u32, header: &Header, payload: 
 /// and case `identity`; returns its header and payload.
 ///
 /// Errors: no file there, or one written for another case (a key of `identity` with
-/// another value, naming it, or another dimension) → [`CaseError`] (exit 2); a file that
+/// another value, naming it, or another dimension) → [`Error::Restart`] (exit 2); a file that
 /// is not a checkpoint, of another version, truncated, failing its checksum or not
 /// decoding as `P` → [`Error::Checkpoint`] (exit 1).
 pub fn read<P: DeserializeOwned>(
@@ -84,13 +83,12 @@ pub fn read<P: DeserializeOwned>(
     let data = match std::fs::read(path) {
         Ok(d) => d,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
-            return Err(CaseError::Argument(format!(
+            return Err(Error::Restart(format!(
                 "--restart: no checkpoint at {} (every run of a model with checkpoints \
                  leaves one in its output folder; a run that failed before its first \
                  checkpoint has none)",
                 path.display()
-            ))
-            .into());
+            )));
         }
         Err(e) => return Err(Error::io(path, e)),
     };
@@ -125,7 +123,7 @@ pub fn read<P: DeserializeOwned>(
     Ok((header, payload))
 }
 
-/// A [`CaseError`] naming the first key whose saved value differs from the case's, or the
+/// An [`Error::Restart`] naming the first key whose saved value differs from the case's, or the
 /// dimension. Keys only one side has are not compared.
 fn check_identity(
     path: &Path,
@@ -134,12 +132,11 @@ fn check_identity(
     identity: &[(String, String)],
 ) -> Result<()> {
     let mismatch = |key: &str, saved: &str, now: &str| -> Error {
-        CaseError::Argument(format!(
+        Error::Restart(format!(
             "--restart: {} was written for {key} = {saved}, but the case has {key} = {now}; \
              a checkpoint only continues the case it was written for",
             path.display()
         ))
-        .into()
     };
     for (key, saved) in &header.identity {
         if let Some((_, now)) = identity.iter().find(|(k, _)| k == key)
@@ -208,10 +205,10 @@ mod tests {
         write(&path, 7, &header(), &vec![1.0f64; 100]).unwrap();
         let other = vec![("column.length".to_string(), "0.03".to_string())];
         let e = read::<Vec<f64>>(&path, 7, 2, &other).unwrap_err();
-        assert!(matches!(e, Error::Case(_)), "{e}");
+        assert!(matches!(e, Error::Restart(_)), "{e}");
         assert!(e.to_string().contains("column.length = 0.02"), "{e}");
         let e = read::<Vec<f64>>(&path, 7, 3, &header().identity).unwrap_err();
-        assert!(matches!(e, Error::Case(_)), "{e}");
+        assert!(matches!(e, Error::Restart(_)), "{e}");
         let e = read::<Vec<f64>>(&path, 8, 2, &header().identity).unwrap_err();
         assert!(e.to_string().contains("version 7"), "{e}");
         // the payload of another type does not decode
@@ -232,6 +229,6 @@ mod tests {
         assert!(matches!(e, Error::Checkpoint { .. }), "{e}");
         std::fs::remove_file(&path).unwrap();
         let e = read::<Vec<f64>>(&path, 7, 2, &header().identity).unwrap_err();
-        assert!(matches!(e, Error::Case(_)), "{e}");
+        assert!(matches!(e, Error::Restart(_)), "{e}");
     }
 }
