@@ -107,10 +107,15 @@ impl From<Instability> for Error {
             .map(|x| format!("{x:.6e}"))
             .collect::<Vec<_>>()
             .join(", ");
+        let hint = if instability.overlap {
+            ": numerics.dt_fraction too large or parcels driven too hard"
+        } else {
+            ""
+        };
         Error::Unstable {
             t: instability.time,
             location: format!("near x = ({location}) m"),
-            detail: instability.detail,
+            detail: format!("{}{hint}", instability.detail),
         }
     }
 }

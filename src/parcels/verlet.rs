@@ -51,6 +51,9 @@ pub struct Instability {
     pub location: Vec<f64>,
     /// What went wrong.
     pub detail: String,
+    /// Whether it was an overlap beyond the stable limit (a step too long for the
+    /// contacts), rather than a non-finite velocity.
+    pub overlap: bool,
 }
 
 /// Parcels in a domain under one contact law, advanced by velocity Verlet.
@@ -215,6 +218,7 @@ impl<const D: usize> Simulation<D> {
                     time: self.time + h,
                     location,
                     detail,
+                    overlap: false,
                 });
             }
             self.domain.move_walls(h);
@@ -250,10 +254,10 @@ impl<const D: usize> Simulation<D> {
                 time: self.time,
                 location: self.worst_overlap_location(),
                 detail: format!(
-                    "overlap of {:.3} of a parcel diameter exceeds {UNSTABLE_OVERLAP_REL}: \
-                     numerics.dt_fraction too large or parcels driven too hard",
+                    "overlap of {:.3} of a parcel diameter exceeds {UNSTABLE_OVERLAP_REL}",
                     self.max_overlap_rel
                 ),
+                overlap: true,
             });
         }
         Ok(())
