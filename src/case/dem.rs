@@ -5,6 +5,7 @@ use serde::{Deserialize, Serialize};
 use super::bed::{Bed, Column, ColumnModel, Contact, PackingTable, ParcelTable};
 use super::common::{Numerics, NumericsModel};
 use super::keys::{Absent, Field};
+use super::table::table;
 use super::{Invalid, Validate, require_positive};
 
 /// A complete DEM case; every table has the documented defaults (the paper's C-1.56-0.5 bed).
@@ -65,22 +66,13 @@ pub enum XBoundary {
     Periodic,
 }
 
-/// `[boundary]`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct Boundary {
-    /// The ends along x.
-    pub x: XBoundary,
-    /// Speed (m/s, towards +x) of the wall at x = 0 after packing: a piston.
-    pub piston_speed: f64,
-}
-
-impl Default for Boundary {
-    fn default() -> Self {
-        Boundary {
-            x: XBoundary::Walls,
-            piston_speed: 0.0,
-        }
+table! {
+    /// `[boundary]`.
+    pub struct Boundary {
+        /// The ends along x.
+        pub x: XBoundary = XBoundary::Walls,
+        /// Speed (m/s, towards +x) of the wall at x = 0 after packing: a piston.
+        pub piston_speed: f64 = 0.0,
     }
 }
 
@@ -95,68 +87,40 @@ pub enum Setup {
     Collision,
 }
 
-/// `[initial]`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct Initial {
-    /// How the parcels start.
-    pub setup: Setup,
-    /// Packing: random velocities of this magnitude (m/s), zero total momentum.
-    /// Collision: the approach speed.
-    pub speed: f64,
-    /// Seed of diameters, positions and velocities.
-    pub seed: u64,
-}
-
-impl Default for Initial {
-    fn default() -> Self {
-        Initial {
-            setup: Setup::Packing,
-            speed: 0.0,
-            seed: 1,
-        }
+table! {
+    /// `[initial]`.
+    pub struct Initial {
+        /// How the parcels start.
+        pub setup: Setup = Setup::Packing,
+        /// Packing: random velocities of this magnitude (m/s), zero total momentum.
+        /// Collision: the approach speed.
+        pub speed: f64 = 0.0,
+        /// Seed of diameters, positions and velocities.
+        pub seed: u64 = 1,
     }
 }
 
-/// `[time]`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct Time {
-    /// Simulated time after the setup (s); 0 writes the packing only.
-    pub t_end: f64,
-}
-
-impl Default for Time {
-    fn default() -> Self {
-        Time { t_end: 0.0 }
+table! {
+    /// `[time]`.
+    pub struct Time {
+        /// Simulated time after the setup (s); 0 writes the packing only.
+        pub t_end: f64 = 0.0,
     }
 }
 
-/// `[output]`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct Output {
-    /// Times (s) at which parcels, profiles and VTK are written (besides t = 0 and the end).
-    pub times: Vec<f64>,
-    /// Bin width of the span-averaged profiles (m).
-    pub profile_dx: f64,
-    /// Write `parcels.csv` (a large file for big packings).
-    pub parcels: bool,
-    /// Write `vtk/*.vtu` and `vtk/series.pvd`.
-    pub vtk: bool,
-    /// Write the PNG figures.
-    pub plots: bool,
-}
-
-impl Default for Output {
-    fn default() -> Self {
-        Output {
-            times: Vec::new(),
-            profile_dx: 1e-3,
-            parcels: true,
-            vtk: true,
-            plots: true,
-        }
+table! {
+    /// `[output]`.
+    pub struct Output {
+        /// Times (s) at which parcels, profiles and VTK are written (besides t = 0 and the end).
+        pub times: Vec<f64> = Vec::new(),
+        /// Bin width of the span-averaged profiles (m).
+        pub profile_dx: f64 = 1e-3,
+        /// Write `parcels.csv` (a large file for big packings).
+        pub parcels: bool = true,
+        /// Write `vtk/*.vtu` and `vtk/series.pvd`.
+        pub vtk: bool = true,
+        /// Write the PNG figures.
+        pub plots: bool = true,
     }
 }
 

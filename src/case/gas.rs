@@ -5,6 +5,7 @@ use serde::{Deserialize, Serialize, Serializer};
 
 use super::common::{GasProperties, Numerics, NumericsModel, require_steps_or_end};
 use super::keys::{Absent, Field};
+use super::table::table;
 use super::{Invalid, Validate, require_positive};
 use crate::gas::MIN_CELLS;
 
@@ -84,25 +85,15 @@ impl<'de, T: Deserialize<'de>> Deserialize<'de> for PerAxis<T> {
     }
 }
 
-/// `[grid]`: the box `[origin, origin + length]` split into `cells`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct GridSpec {
-    /// Cells per axis: an integer in 1D, `[nx, ny]` or `[nx, ny, nz]` otherwise.
-    pub cells: PerAxis<usize>,
-    /// Domain length per axis (m); one number in 2D/3D gives square cells of Δx = length/nx.
-    pub length: PerAxis<f64>,
-    /// Lower corner (m); one number sets x only.
-    pub origin: PerAxis<f64>,
-}
-
-impl Default for GridSpec {
-    fn default() -> Self {
-        GridSpec {
-            cells: PerAxis(vec![400]),
-            length: PerAxis(vec![1.0]),
-            origin: PerAxis(vec![0.0]),
-        }
+table! {
+    /// `[grid]`: the box `[origin, origin + length]` split into `cells`.
+    pub struct GridSpec {
+        /// Cells per axis: an integer in 1D, `[nx, ny]` or `[nx, ny, nz]` otherwise.
+        pub cells: PerAxis<usize> = PerAxis(vec![400]),
+        /// Domain length per axis (m); one number in 2D/3D gives square cells of Δx = length/nx.
+        pub length: PerAxis<f64> = PerAxis(vec![1.0]),
+        /// Lower corner (m); one number sets x only.
+        pub origin: PerAxis<f64> = PerAxis(vec![0.0]),
     }
 }
 
@@ -133,54 +124,38 @@ pub enum InitialKind {
     Uniform,
 }
 
-/// `[initial]`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct InitialSpec {
-    /// What fills the domain.
-    pub kind: InitialKind,
-    /// Riemann problem: state for x < position.
-    pub left: StateSpec,
-    /// Riemann problem: state for x ≥ position.
-    pub right: StateSpec,
-    /// Riemann problem and shock: initial discontinuity (m).
-    pub position: f64,
-    /// Shock: Mach number.
-    pub mach: f64,
-    /// Uniform state, or the density wave's mean state.
-    pub state: StateSpec,
-    /// Density wave: relative amplitude.
-    pub amplitude: f64,
-    /// Density wave: wavelength (m); the domain's x length when absent.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub wavelength: Option<f64>,
-}
-
-impl Default for InitialSpec {
-    /// Sod's problem.
-    fn default() -> Self {
-        InitialSpec {
-            kind: InitialKind::Riemann,
-            left: StateSpec {
-                rho: 1.0,
-                u: 0.0,
-                p: 1.0,
-            },
-            right: StateSpec {
-                rho: 0.125,
-                u: 0.0,
-                p: 0.1,
-            },
-            position: 0.5,
-            mach: 1.56,
-            state: StateSpec {
-                rho: 1.0,
-                u: 0.0,
-                p: 1.0,
-            },
-            amplitude: 0.2,
-            wavelength: None,
-        }
+table! {
+    /// `[initial]`; the defaults are Sod's problem.
+    pub struct InitialSpec {
+        /// What fills the domain.
+        pub kind: InitialKind = InitialKind::Riemann,
+        /// Riemann problem: state for x < position.
+        pub left: StateSpec = StateSpec {
+            rho: 1.0,
+            u: 0.0,
+            p: 1.0,
+        },
+        /// Riemann problem: state for x ≥ position.
+        pub right: StateSpec = StateSpec {
+            rho: 0.125,
+            u: 0.0,
+            p: 0.1,
+        },
+        /// Riemann problem and shock: initial discontinuity (m).
+        pub position: f64 = 0.5,
+        /// Shock: Mach number.
+        pub mach: f64 = 1.56,
+        /// Uniform state, or the density wave's mean state.
+        pub state: StateSpec = StateSpec {
+            rho: 1.0,
+            u: 0.0,
+            p: 1.0,
+        },
+        /// Density wave: relative amplitude.
+        pub amplitude: f64 = 0.2,
+        /// Density wave: wavelength (m); the domain's x length when absent.
+        #[serde(skip_serializing_if = "Option::is_none")]
+        pub wavelength: Option<f64> = None,
     }
 }
 
@@ -196,34 +171,21 @@ pub enum PorosityProfile {
     Smooth,
 }
 
-/// `[porosity]`: the fixed porosity field (CMP-PIC supplies it from the parcels instead).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct PorositySpec {
-    /// Shape of ε(x).
-    pub profile: PorosityProfile,
-    /// Uniform profile: ε.
-    pub value: f64,
-    /// Step and smooth profiles: ε for x below `position`.
-    pub left: f64,
-    /// Step and smooth profiles: ε for x above `position`.
-    pub right: f64,
-    /// Step or centre of the smooth profile (m).
-    pub position: f64,
-    /// Smooth profile: tanh width (m).
-    pub width: f64,
-}
-
-impl Default for PorositySpec {
-    fn default() -> Self {
-        PorositySpec {
-            profile: PorosityProfile::Uniform,
-            value: 1.0,
-            left: 1.0,
-            right: 0.5,
-            position: 0.5,
-            width: 0.05,
-        }
+table! {
+    /// `[porosity]`: the fixed porosity field (CMP-PIC supplies it from the parcels instead).
+    pub struct PorositySpec {
+        /// Shape of ε(x).
+        pub profile: PorosityProfile = PorosityProfile::Uniform,
+        /// Uniform profile: ε.
+        pub value: f64 = 1.0,
+        /// Step and smooth profiles: ε for x below `position`.
+        pub left: f64 = 1.0,
+        /// Step and smooth profiles: ε for x above `position`.
+        pub right: f64 = 0.5,
+        /// Step or centre of the smooth profile (m).
+        pub position: f64 = 0.5,
+        /// Smooth profile: tanh width (m).
+        pub width: f64 = 0.05,
     }
 }
 
@@ -241,39 +203,25 @@ pub enum BoundaryKind {
     Inflow,
 }
 
-/// `[boundary]`: one kind per face; `inflow` is the state an `"inflow"` face holds.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct BoundarySpec {
-    /// The face at the lower end of x.
-    pub x_low: BoundaryKind,
-    /// The face at the upper end of x.
-    pub x_high: BoundaryKind,
-    /// The face at the lower end of y (2D and 3D).
-    pub y_low: BoundaryKind,
-    /// The face at the upper end of y (2D and 3D).
-    pub y_high: BoundaryKind,
-    /// The face at the lower end of z (3D).
-    pub z_low: BoundaryKind,
-    /// The face at the upper end of z (3D).
-    pub z_high: BoundaryKind,
-    /// The state of inflow faces (u along the face's axis); when absent, the initial state
-    /// next to that face (the post-shock state for a shock at x_low).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub inflow: Option<StateSpec>,
-}
-
-impl Default for BoundarySpec {
-    fn default() -> Self {
-        BoundarySpec {
-            x_low: BoundaryKind::Transmissive,
-            x_high: BoundaryKind::Transmissive,
-            y_low: BoundaryKind::Periodic,
-            y_high: BoundaryKind::Periodic,
-            z_low: BoundaryKind::Periodic,
-            z_high: BoundaryKind::Periodic,
-            inflow: None,
-        }
+table! {
+    /// `[boundary]`: one kind per face; `inflow` is the state an `"inflow"` face holds.
+    pub struct BoundarySpec {
+        /// The face at the lower end of x.
+        pub x_low: BoundaryKind = BoundaryKind::Transmissive,
+        /// The face at the upper end of x.
+        pub x_high: BoundaryKind = BoundaryKind::Transmissive,
+        /// The face at the lower end of y (2D and 3D).
+        pub y_low: BoundaryKind = BoundaryKind::Periodic,
+        /// The face at the upper end of y (2D and 3D).
+        pub y_high: BoundaryKind = BoundaryKind::Periodic,
+        /// The face at the lower end of z (3D).
+        pub z_low: BoundaryKind = BoundaryKind::Periodic,
+        /// The face at the upper end of z (3D).
+        pub z_high: BoundaryKind = BoundaryKind::Periodic,
+        /// The state of inflow faces (u along the face's axis); when absent, the initial state
+        /// next to that face (the post-shock state for a shock at x_low).
+        #[serde(skip_serializing_if = "Option::is_none")]
+        pub inflow: Option<StateSpec> = None,
     }
 }
 
@@ -293,49 +241,29 @@ impl NumericsModel for GasCase {
     type Dem<T: Field> = Absent;
 }
 
-/// `[time]`: run to `t_end`, or take exactly `steps` CFL steps (benchmarks) when given.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct TimeSpec {
-    /// End time (s).
-    pub t_end: f64,
-    /// A fixed number of steps; `t_end` is then ignored.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub steps: Option<u64>,
-}
-
-impl Default for TimeSpec {
-    fn default() -> Self {
-        TimeSpec {
-            t_end: 0.2,
-            steps: None,
-        }
+table! {
+    /// `[time]`: run to `t_end`, or take exactly `steps` CFL steps (benchmarks) when given.
+    pub struct TimeSpec {
+        /// End time (s).
+        pub t_end: f64 = 0.2,
+        /// A fixed number of steps; `t_end` is then ignored.
+        #[serde(skip_serializing_if = "Option::is_none")]
+        pub steps: Option<u64> = None,
     }
 }
 
-/// `[output]`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct OutputSpec {
-    /// Times (s) at which `profiles.csv` (and, in 2D/3D, VTK) record the fields; the end is
-    /// always recorded.
-    pub times: Vec<f64>,
-    /// Rows of `history.csv` over the run.
-    pub history_rows: u64,
-    /// Write the PNG figures.
-    pub plots: bool,
-    /// Write VTK image data (2D/3D).
-    pub vtk: bool,
-}
-
-impl Default for OutputSpec {
-    fn default() -> Self {
-        OutputSpec {
-            times: Vec::new(),
-            history_rows: 100,
-            plots: true,
-            vtk: true,
-        }
+table! {
+    /// `[output]`.
+    pub struct OutputSpec {
+        /// Times (s) at which `profiles.csv` (and, in 2D/3D, VTK) record the fields; the end is
+        /// always recorded.
+        pub times: Vec<f64> = Vec::new(),
+        /// Rows of `history.csv` over the run.
+        pub history_rows: u64 = 100,
+        /// Write the PNG figures.
+        pub plots: bool = true,
+        /// Write VTK image data (2D/3D).
+        pub vtk: bool = true,
     }
 }
 

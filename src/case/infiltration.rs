@@ -4,6 +4,7 @@ use serde::{Deserialize, Serialize};
 
 use super::common::{GasProperties, Shock, ShockModel};
 use super::keys::{Absent, Field};
+use super::table::table;
 use super::{Invalid, Validate, num, require_open, require_positive};
 use crate::infiltration::Scheme;
 
@@ -42,48 +43,29 @@ impl ShockModel for InfiltrationCase {
     type Coupled<T: Field> = Absent;
 }
 
-/// `[column]`: the granular column (3D-equivalent volume fractions).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct Column {
-    /// Column length L (m).
-    pub length: f64,
-    /// Initial solid volume fraction φ0.
-    pub phi0: f64,
-    /// Solid volume fraction behind the compaction front φc.
-    pub phi_comp: f64,
-    /// Real particle diameter d_p (m), for Eq. 13.
-    pub d_p: f64,
-    /// Particle material density ρ_p (kg/m³).
-    pub rho_p: f64,
-    /// A rigid skeleton: no compaction, ε = 1 − φ0 everywhere, u_p = 0.
-    pub rigid: bool,
-}
-
-impl Default for Column {
-    fn default() -> Self {
-        Column {
-            length: 0.5,
-            phi0: 0.5,
-            phi_comp: 0.676,
-            d_p: 100e-6,
-            rho_p: 2500.0,
-            rigid: false,
-        }
+table! {
+    /// `[column]`: the granular column (3D-equivalent volume fractions).
+    pub struct Column {
+        /// Column length L (m).
+        pub length: f64 = 0.5,
+        /// Initial solid volume fraction φ0.
+        pub phi0: f64 = 0.5,
+        /// Solid volume fraction behind the compaction front φc.
+        pub phi_comp: f64 = 0.676,
+        /// Real particle diameter d_p (m), for Eq. 13.
+        pub d_p: f64 = 100e-6,
+        /// Particle material density ρ_p (kg/m³).
+        pub rho_p: f64 = 2500.0,
+        /// A rigid skeleton: no compaction, ε = 1 − φ0 everywhere, u_p = 0.
+        pub rigid: bool = false,
     }
 }
 
-/// `[front]`: the compaction front's profile (Eqs. A7-A8).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct Front {
-    /// The 5-95 % width of the front (m); the erf parameter is width / 0.5815.
-    pub width: f64,
-}
-
-impl Default for Front {
-    fn default() -> Self {
-        Front { width: 1.53e-3 }
+table! {
+    /// `[front]`: the compaction front's profile (Eqs. A7-A8).
+    pub struct Front {
+        /// The 5-95 % width of the front (m); the erf parameter is width / 0.5815.
+        pub width: f64 = 1.53e-3,
     }
 }
 
@@ -97,70 +79,41 @@ pub enum Advection {
     AsPrinted,
 }
 
-/// `[numerics]`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct Numerics {
-    /// Time integration scheme.
-    pub scheme: Scheme,
-    /// Node spacing Δx (m); must divide the column length.
-    pub dx: f64,
-    /// Time step Δt (s).
-    pub dt: f64,
-    /// Explicit scheme: halve Δt when the stability limit is exceeded instead of refusing.
-    pub adaptive: bool,
-    /// Sign of the particle-advection term.
-    pub advection: Advection,
-    /// Implicit scheme: Newton stops when the update is below this fraction of P_r.
-    pub newton_tolerance: f64,
-}
-
-impl Default for Numerics {
-    fn default() -> Self {
-        Numerics {
-            scheme: Scheme::Explicit,
-            dx: 1e-3,
-            dt: 1e-7,
-            adaptive: false,
-            advection: Advection::Corrected,
-            newton_tolerance: 1e-10,
-        }
+table! {
+    /// `[numerics]`.
+    pub struct Numerics {
+        /// Time integration scheme.
+        pub scheme: Scheme = Scheme::Explicit,
+        /// Node spacing Δx (m); must divide the column length.
+        pub dx: f64 = 1e-3,
+        /// Time step Δt (s).
+        pub dt: f64 = 1e-7,
+        /// Explicit scheme: halve Δt when the stability limit is exceeded instead of refusing.
+        pub adaptive: bool = false,
+        /// Sign of the particle-advection term.
+        pub advection: Advection = Advection::Corrected,
+        /// Implicit scheme: Newton stops when the update is below this fraction of P_r.
+        pub newton_tolerance: f64 = 1e-10,
     }
 }
 
-/// `[time]`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct Time {
-    /// End time (s).
-    pub t_end: f64,
-}
-
-impl Default for Time {
-    fn default() -> Self {
-        Time { t_end: 12e-3 }
+table! {
+    /// `[time]`.
+    pub struct Time {
+        /// End time (s).
+        pub t_end: f64 = 12e-3,
     }
 }
 
-/// `[output]`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct Output {
-    /// Times (s) at which `profiles.csv` records the whole column.
-    pub times: Vec<f64>,
-    /// Interval (s) between rows of `history.csv`.
-    pub history_interval: f64,
-    /// Write the PNG figures.
-    pub plots: bool,
-}
-
-impl Default for Output {
-    fn default() -> Self {
-        Output {
-            times: vec![1e-3, 2e-3, 4e-3, 8e-3, 12e-3],
-            history_interval: 1e-5,
-            plots: true,
-        }
+table! {
+    /// `[output]`.
+    pub struct Output {
+        /// Times (s) at which `profiles.csv` records the whole column.
+        pub times: Vec<f64> = vec![1e-3, 2e-3, 4e-3, 8e-3, 12e-3],
+        /// Interval (s) between rows of `history.csv`.
+        pub history_interval: f64 = 1e-5,
+        /// Write the PNG figures.
+        pub plots: bool = true,
     }
 }
 

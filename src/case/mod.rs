@@ -15,6 +15,7 @@ pub mod infiltration;
 pub mod keys;
 mod locate;
 mod overrides;
+mod table;
 
 use std::fmt;
 use std::path::{Path, PathBuf};
