@@ -6,7 +6,7 @@ use super::bed::{Bed, Column, ColumnModel, Contact, PackingTable, ParcelTable};
 use super::common::{Numerics, NumericsModel};
 use super::keys::{Absent, Field};
 use super::table::table;
-use super::{Invalid, Validate, require_positive};
+use super::{Invalid, Validate, require_name, require_positive, require_zero_or_positive};
 
 /// A complete DEM case; every table has the documented defaults (the paper's C-1.56-0.5 bed).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -172,13 +172,7 @@ impl Initial {
             ));
         }
         let speed = self.speed;
-        if !(speed >= 0.0 && speed.is_finite()) {
-            return Err(Invalid::new(
-                "initial.speed",
-                speed,
-                "must be zero or positive",
-            ));
-        }
+        require_zero_or_positive("initial.speed", speed)?;
         if self.setup == Setup::Collision && speed <= 0.0 {
             return Err(Invalid::new(
                 "initial.speed",
@@ -208,20 +202,12 @@ impl Output {
 
 impl Validate for DemCase {
     fn validate(&self) -> Result<(), Invalid> {
-        if self.name.trim().is_empty() {
-            return Err(Invalid::new("name", "\"\"", "must not be empty"));
-        }
+        require_name(&self.name)?;
         self.bed().validate(self.initial.setup == Setup::Packing)?;
         self.boundary.validate()?;
         self.initial.validate(&self.boundary)?;
         let t_end = self.time.t_end;
-        if !(t_end >= 0.0 && t_end.is_finite()) {
-            return Err(Invalid::new(
-                "time.t_end",
-                t_end,
-                "must be zero or positive",
-            ));
-        }
+        require_zero_or_positive("time.t_end", t_end)?;
         self.output.validate(t_end)
     }
 }

@@ -413,9 +413,7 @@ impl BoundarySpec {
 
 impl Validate for GasCase {
     fn validate(&self) -> Result<(), Invalid> {
-        if self.name.trim().is_empty() {
-            return Err(Invalid::new("name", "\"\"", "must not be empty"));
-        }
+        super::require_name(&self.name)?;
         self.gas.validate()?;
         self.grid.validate()?;
         self.initial.validate()?;

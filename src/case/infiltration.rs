@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 use super::common::{GasProperties, Shock, ShockModel};
 use super::keys::{Absent, Field};
 use super::table::table;
-use super::{Invalid, Validate, num, require_open, require_positive};
+use super::{Invalid, Validate, num, require_name, require_open, require_positive};
 use crate::infiltration::Scheme;
 
 /// A complete infiltration case; every table has the documented defaults (Appendix A, C-1.56-0.5).
@@ -208,9 +208,7 @@ impl Numerics {
 
 impl Validate for InfiltrationCase {
     fn validate(&self) -> Result<(), Invalid> {
-        if self.name.trim().is_empty() {
-            return Err(Invalid::new("name", "\"\"", "must not be empty"));
-        }
+        require_name(&self.name)?;
         self.gas.validate()?;
         self.shock.validate(&self.gas)?;
         self.column.validate()?;

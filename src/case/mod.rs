@@ -145,6 +145,24 @@ pub fn require_positive(key: &str, value: f64) -> Result<(), Invalid> {
     }
 }
 
+/// Checks `value >= 0` (and finite) and names the key otherwise.
+pub fn require_zero_or_positive(key: &str, value: f64) -> Result<(), Invalid> {
+    if value >= 0.0 && value.is_finite() {
+        Ok(())
+    } else {
+        Err(Invalid::new(key, value, "must be zero or positive"))
+    }
+}
+
+/// Checks that a case's `name` holds more than white space.
+pub fn require_name(name: &str) -> Result<(), Invalid> {
+    if name.trim().is_empty() {
+        Err(Invalid::new("name", "\"\"", "must not be empty"))
+    } else {
+        Ok(())
+    }
+}
+
 /// Bad input: what is wrong and where. Always exit code 2.
 #[derive(Debug, thiserror::Error)]
 pub enum CaseError {
