@@ -34,10 +34,11 @@ fn num(v: &Value, key: &str) -> f64 {
         .unwrap_or_else(|| panic!("{key} missing in {v}"))
 }
 
-/// Conservation (corrected for what crossed the boundaries) and the common outputs.
-fn check_common(s: &Value, out: &Path) {
-    assert!(num(s, "mass_rel_error") < 1e-12, "{s}");
-    assert!(num(s, "energy_rel_error") < 1e-12, "{s}");
+/// Conservation (corrected for what crossed the boundaries) and the common outputs of case
+/// `name`.
+fn check_common(name: &str, s: &Value, out: &Path) {
+    assert!(num(s, "mass_rel_error") < 1e-12, "{name}: {s}");
+    assert!(num(s, "energy_rel_error") < 1e-12, "{name}: {s}");
     for f in [
         "case.toml",
         "profiles.csv",
@@ -46,81 +47,67 @@ fn check_common(s: &Value, out: &Path) {
         "plots/u.png",
         "plots/p.png",
     ] {
-        assert!(out.join(f).is_file(), "missing {f}");
+        assert!(out.join(f).is_file(), "{name}: missing {f}");
     }
     let profiles = std::fs::read_to_string(out.join("profiles.csv")).unwrap();
-    assert!(profiles.starts_with("t,x,rho,u,p,T,eps\n"));
+    assert!(
+        profiles.starts_with("t,x,rho,u,p,T,eps\n"),
+        "{name}: profiles.csv header"
+    );
 }
 
-fn check_l1(name: &str, bound: [f64; 3]) -> Value {
-    let (s, out) = run(name, &[]);
-    check_common(&s, &out);
-    for (k, var) in ["rho", "u", "p"].iter().enumerate() {
-        let e = s["l1_error"][var].as_f64().unwrap();
-        assert!(e <= bound[k], "{name} {var}: L1 {e:e} > {:e}", bound[k]);
+/// [`run`], then [`check_common`].
+fn run_checked(name: &str, overrides: &[&str]) -> (Value, std::path::PathBuf) {
+    let (s, out) = run(name, overrides);
+    check_common(name, &s, &out);
+    (s, out)
+}
+
+/// Sod (validation/sod) and Toro's tests 1-5 (validation/toro-N) within their L1 bounds,
+/// `gas_common::RIEMANN_L1_BOUNDS` in the same order, shared with the solver tests. Toro 2
+/// and 3 are also the positivity checks: a non-physical state would have stopped the run
+/// (exit 1), so finishing is the check.
+#[test]
+fn riemann_cases_are_within_their_l1_bounds() {
+    // Sod measured 1.343e-3, 2.577e-3, 9.48e-4; issue: ρ ≤ 2.5e-3 (PyClaw WENO5 1.4e-3).
+    // Toro 3 measured 3.25e-2, 9.77e-2, 1.95; issue: ρ ≤ 0.06, p ≤ 4.
+    let names = [
+        "validation/sod",
+        "validation/toro-1",
+        "validation/toro-2",
+        "validation/toro-3",
+        "validation/toro-4",
+        "validation/toro-5",
+    ];
+    for (name, bound) in names.into_iter().zip(RIEMANN_L1_BOUNDS) {
+        let (s, _) = run_checked(name, &[]);
+        for (k, var) in ["rho", "u", "p"].iter().enumerate() {
+            let e = s["l1_error"][var].as_f64().unwrap();
+            assert!(e <= bound[k], "{name} {var}: L1 {e:e} > {:e}", bound[k]);
+        }
     }
-    s
 }
 
-// L1 bounds: gas_common::RIEMANN_L1_BOUNDS, shared with the solver tests.
+/// The reflected state of each shock-reflection case equals Eq 16 (pressure) and Eq 26
+/// (temperature): exactly for the exact solver, within the tolerances for the run's.
 #[test]
-fn sod() {
-    // measured 1.343e-3, 2.577e-3, 9.48e-4; issue: ρ ≤ 2.5e-3 (PyClaw WENO5 1.4e-3)
-    check_l1("validation/sod", RIEMANN_L1_BOUNDS[0]);
-}
-
-#[test]
-fn toro_1() {
-    check_l1("validation/toro-1", RIEMANN_L1_BOUNDS[1]);
-}
-
-#[test]
-fn toro_2_stays_positive() {
-    // a non-physical state would have stopped the run (exit 1): finishing is the check
-    check_l1("validation/toro-2", RIEMANN_L1_BOUNDS[2]);
-}
-
-#[test]
-fn toro_3_stays_positive() {
-    // issue: ρ ≤ 0.06, p ≤ 4 (measured 3.25e-2, 9.77e-2, 1.95)
-    check_l1("validation/toro-3", RIEMANN_L1_BOUNDS[3]);
-}
-
-#[test]
-fn toro_4() {
-    check_l1("validation/toro-4", RIEMANN_L1_BOUNDS[4]);
-}
-
-#[test]
-fn toro_5() {
-    check_l1("validation/toro-5", RIEMANN_L1_BOUNDS[5]);
-}
-
-/// The reflected state equals Eq 16 (pressure) and Eq 26 (temperature).
-fn reflection(name: &str, p_tol: f64, t_tol: f64) {
-    let (s, out) = run(name, &[]);
-    check_common(&s, &out);
-    let rel = |a: &str, b: &str| (num(&s, a) - num(&s, b)).abs() / num(&s, b);
-    assert!(rel("reflected_p_exact", "reflected_p_eq16") < 1e-12, "{s}");
-    assert!(rel("reflected_T_exact", "reflected_T_eq26") < 1e-12, "{s}");
-    assert!(rel("reflected_p", "reflected_p_eq16") < p_tol, "{s}");
-    assert!(rel("reflected_T", "reflected_T_eq26") < t_tol, "{s}");
-}
-
-#[test]
-fn shock_reflection_1_56_reaches_eqs_16_and_26() {
-    reflection("validation/shock-reflection-1.56", 2e-4, 5e-4); // measured 3.3e-5, 8.7e-5
-}
-
-#[test]
-fn shock_reflection_2_04_reaches_eqs_16_and_26() {
-    reflection("validation/shock-reflection-2.04", 5e-4, 2e-4); // measured 1.7e-4, 1.1e-5
+fn shock_reflections_reach_eqs_16_and_26() {
+    for (name, p_tol, t_tol) in [
+        ("validation/shock-reflection-1.56", 2e-4, 5e-4), // measured 3.3e-5, 8.7e-5
+        ("validation/shock-reflection-2.04", 5e-4, 2e-4), // measured 1.7e-4, 1.1e-5
+    ] {
+        let (s, _) = run_checked(name, &[]);
+        let rel = |a: &str, b: &str| (num(&s, a) - num(&s, b)).abs() / num(&s, b);
+        assert!(rel("reflected_p_exact", "reflected_p_eq16") < 1e-12, "{s}");
+        assert!(rel("reflected_T_exact", "reflected_T_eq26") < 1e-12, "{s}");
+        assert!(rel("reflected_p", "reflected_p_eq16") < p_tol, "{s}");
+        assert!(rel("reflected_T", "reflected_T_eq26") < t_tol, "{s}");
+    }
 }
 
 #[test]
 fn entropy_wave_is_fifth_order() {
-    let (fine, out) = run("validation/entropy-wave", &[]);
-    check_common(&fine, &out);
+    let (fine, _) = run_checked("validation/entropy-wave", &[]);
     let (coarse, _) = run("validation/entropy-wave", &["grid.cells=40"]);
     let (ef, ec) = (
         fine["l1_error"]["rho"].as_f64().unwrap(),
@@ -133,16 +120,14 @@ fn entropy_wave_is_fifth_order() {
 
 #[test]
 fn porosity_at_rest_stays_at_rest() {
-    let (s, out) = run("validation/porosity-at-rest", &[]);
-    check_common(&s, &out);
+    let (s, _) = run_checked("validation/porosity-at-rest", &[]);
     // 2000 steps across ε 1 → 0.35; the naive scheme gives 172 m/s (docs/physics.md §3.1); c0 = 346 m/s
     assert!(num(&s, "max_speed") < 1e-12 * 346.0, "{s}");
 }
 
 #[test]
 fn porosity_step_shock_conserves_and_settles_into_nozzle_flow() {
-    let (s, out) = run("validation/porosity-step-shock", &[]);
-    check_common(&s, &out);
+    let (_, out) = run_checked("validation/porosity-step-shock", &[]);
     // behind the shock the flow across the step is steady: ε ρ u and the total enthalpy
     // h + u²/2 are the same on both sides (any consistent steady quasi-1D state has this)
     let text = std::fs::read_to_string(out.join("profiles.csv")).unwrap();
@@ -173,8 +158,7 @@ fn porosity_step_shock_conserves_and_settles_into_nozzle_flow() {
 
 #[test]
 fn planar_shock_2d_is_the_1d_solution() {
-    let (two, out) = run("validation/planar-shock-2d", &[]);
-    check_common(&two, &out);
+    let (two, out) = run_checked("validation/planar-shock-2d", &[]);
     // every row identical: only the round-off of the span average itself remains
     assert!(num(&two, "span_variation") < 1e-14, "rows differ: {two}");
     for f in ["vtk/series.pvd", "vtk/gas_0000.vti", "vtk/gas_0001.vti"] {
@@ -333,11 +317,10 @@ fn an_unstable_run_stops_with_where_and_when_and_keeps_the_last_good_output() {
 
 #[test]
 fn a_3d_run_writes_vtk_and_its_span_average_is_planar() {
-    let (s, out) = run(
+    let (s, out) = run_checked(
         "validation/sod",
         &["grid.cells=[100, 5, 5]", "output.times=[0.1]"],
     );
-    check_common(&s, &out);
     assert_eq!(s["dimension"], 3);
     assert!(num(&s, "span_variation") < 1e-14, "{s}");
     // three records (t = 0, 0.1, 0.2), each an image of 100 × 5 × 5 cells
