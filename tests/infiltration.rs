@@ -36,12 +36,24 @@ fn plateau_error(report: &RunReport) -> f64 {
 
 const NO_PLOTS: &str = "output.plots=false";
 
+/// Runs `case` with `overrides` and no plots, checks that its plateau lies within
+/// `tolerance` (relative) of Eq 24, and returns the report.
+fn check_plateau(case: &str, overrides: &[&str], tolerance: f64) -> RunReport {
+    let overrides: Vec<&str> = [NO_PLOTS].iter().chain(overrides).copied().collect();
+    let r = run(case, &overrides).unwrap_or_else(|e| panic!("{case} {overrides:?}: {e}"));
+    let e = plateau_error(&r);
+    assert!(
+        e < tolerance,
+        "{case} {overrides:?}: plateau off Eq 24 by {:.3} %",
+        100.0 * e
+    );
+    r
+}
+
 #[test]
 fn plateau_matches_eq24_at_the_paper_grid() {
     for case in ["infiltration/C-1.56-0.5", "infiltration/C-1.56-0.65"] {
-        let r = run(case, &[NO_PLOTS]).unwrap();
-        let e = plateau_error(&r);
-        assert!(e < 0.05, "{case}: plateau off Eq 24 by {:.2} %", 100.0 * e);
+        check_plateau(case, &[], 0.05);
     }
 }
 
@@ -50,18 +62,12 @@ fn plateau_matches_eq24_within_one_percent_when_the_front_is_resolved() {
     // The default 1.53 mm front on a 0.25 mm grid: six nodes across its 5-95 % width
     // (implicit at Δt = 1 µs, which the explicit-implicit test shows agree).
     for case in ["infiltration/C-1.56-0.5", "infiltration/C-1.56-0.65"] {
-        let r = run(
-            case,
-            &[
-                NO_PLOTS,
-                "numerics.dx=2.5e-4",
-                "numerics.scheme=implicit",
-                "numerics.dt=1e-6",
-            ],
-        )
-        .unwrap();
-        let e = plateau_error(&r);
-        assert!(e < 0.01, "{case}: plateau off Eq 24 by {:.3} %", 100.0 * e);
+        let resolved = [
+            "numerics.dx=2.5e-4",
+            "numerics.scheme=implicit",
+            "numerics.dt=1e-6",
+        ];
+        check_plateau(case, &resolved, 0.01);
     }
 }
 
@@ -69,14 +75,13 @@ fn plateau_matches_eq24_within_one_percent_when_the_front_is_resolved() {
 fn the_printed_sign_gives_no_plateau() {
     // Eq 12 as printed (+ before the advective term): the gas is not swept into the
     // compacted bed and the pressure behind the front collapses toward P0.
-    let corrected = run("infiltration/C-1.56-0.5", &[NO_PLOTS]).unwrap();
+    let corrected = check_plateau("infiltration/C-1.56-0.5", &[], 0.05);
     let printed = run(
         "infiltration/C-1.56-0.5",
         &[NO_PLOTS, "numerics.advection=as-printed"],
     )
     .unwrap();
     let eq24 = number(&corrected, "theta_plateau_eq24_iso");
-    assert!(plateau_error(&corrected) < 0.05);
     assert!(
         number(&printed, "theta_plateau") < 0.2 * eq24,
         "printed sign: theta_plateau {} vs Eq 24 {eq24}",
@@ -127,23 +132,14 @@ fn infiltration(case: &Case) -> &shockbed::case::InfiltrationCase {
 #[test]
 fn loose_column_plateau_converges_to_eq24_on_a_long_column() {
     // C-1.56-0.45 on a 2 m column for 50 ms: the plateau's slow transient has decayed.
-    let r = run(
-        "infiltration/C-1.56-0.45",
-        &[
-            NO_PLOTS,
-            "numerics.scheme=implicit",
-            "numerics.dt=5e-6",
-            "column.length=2.0",
-            "time.t_end=0.05",
-            "output.times=[0.05]",
-        ],
-    )
-    .unwrap();
-    assert!(
-        plateau_error(&r) < 0.01,
-        "off Eq 24 by {:.2} %",
-        100.0 * plateau_error(&r)
-    );
+    let long = [
+        "numerics.scheme=implicit",
+        "numerics.dt=5e-6",
+        "column.length=2.0",
+        "time.t_end=0.05",
+        "output.times=[0.05]",
+    ];
+    check_plateau("infiltration/C-1.56-0.45", &long, 0.01);
 }
 
 #[test]
@@ -222,12 +218,11 @@ fn explicit_and_implicit_schemes_agree() {
 #[test]
 fn implicit_scheme_is_stable_far_beyond_the_explicit_limit() {
     // Δt = 10 µs is 100× the explicit limit of this case; the plateau still holds.
-    let r = run(
+    check_plateau(
         "infiltration/C-1.56-0.5",
-        &[NO_PLOTS, "numerics.scheme=implicit", "numerics.dt=1e-5"],
-    )
-    .unwrap();
-    assert!(plateau_error(&r) < 0.05);
+        &["numerics.scheme=implicit", "numerics.dt=1e-5"],
+        0.05,
+    );
 }
 
 #[test]
@@ -249,14 +244,13 @@ fn an_unstable_explicit_step_is_refused_naming_the_limit() {
 
 #[test]
 fn adaptive_stepping_halves_the_step_and_keeps_the_physics() {
-    let r = run(
+    let r = check_plateau(
         "infiltration/C-1.56-0.5",
-        &[NO_PLOTS, "numerics.dt=1e-6", "numerics.adaptive=true"],
-    )
-    .unwrap();
+        &["numerics.dt=1e-6", "numerics.adaptive=true"],
+        0.05,
+    );
     assert!(number(&r, "dt") < 1e-6);
     assert!(number(&r, "max_stability_number") <= 1.0);
-    assert!(plateau_error(&r) < 0.05);
 }
 
 #[test]
