@@ -11,35 +11,10 @@ use shockbed::gas::*;
 mod gas_common;
 
 fn sod<const D: usize>(cells: [usize; D]) -> Solver<D> {
-    let upper = std::array::from_fn(|k| {
-        if k == 0 {
-            1.0
-        } else {
-            cells[k] as f64 / cells[0] as f64
-        }
-    });
-    let grid = Grid::new(cells, [0.0; D], upper);
-    let mut b = Boundaries::all(Boundary::Periodic);
-    b.low[0] = Boundary::Transmissive;
-    b.high[0] = Boundary::Transmissive;
-    let (left, right, position, _) = gas_common::toro(0);
-    let init = Initial::Riemann {
-        left,
-        right,
-        position,
-    };
-    let mut s = gas_common::solver(
-        grid,
-        gas_common::weno_hll(0.5),
-        b,
-        |_| 1.0,
-        |x| init.at(x[0]).primitive(),
-    );
+    let position = gas_common::toro(0).2;
+    let mut s = gas_common::sod_box(cells, position, Boundary::Transmissive, |_| 1.0);
     // a few steps so the waves exist (the shock, contact and rarefaction cells are not uniform)
-    for _ in 0..5 {
-        let dt = s.stable_dt();
-        s.step(dt).unwrap();
-    }
+    gas_common::cfl_steps(&mut s, 5);
     s
 }
 

@@ -6,7 +6,10 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 use shockbed::gas::*;
 
+mod common;
 mod gas_common;
+
+use common::on_threads;
 
 /// Counts allocations while `COUNTING` is set (all threads).
 struct Counting;
@@ -32,39 +35,13 @@ unsafe impl GlobalAlloc for Counting {
 static GLOBAL: Counting = Counting;
 
 fn allocations_in_steps<const D: usize>(cells: [usize; D], threads: usize) -> usize {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .unwrap();
-    pool.install(|| {
-        let upper = std::array::from_fn(|k| cells[k] as f64 / cells[0] as f64);
-        let grid = Grid::new(cells, [0.0; D], upper);
-        let mut b = Boundaries::all(Boundary::Periodic);
-        b.low[0] = Boundary::Transmissive;
-        b.high[0] = Boundary::Reflective;
-        let (left, right, _, _) = gas_common::toro(0);
-        let init = Initial::Riemann {
-            left,
-            right,
-            position: 0.3,
-        };
-        let mut s = gas_common::solver(
-            grid,
-            gas_common::weno_hll(0.5),
-            b,
-            |x| if x[0] < 0.5 { 1.0 } else { 0.6 },
-            |x| init.at(x[0]).primitive(),
-        );
-        for _ in 0..3 {
-            let dt = s.stable_dt();
-            s.step(dt).unwrap();
-        }
+    on_threads(threads, || {
+        let step_porosity = |x: [f64; D]| if x[0] < 0.5 { 1.0 } else { 0.6 };
+        let mut s = gas_common::sod_box(cells, 0.3, Boundary::Reflective, step_porosity);
+        gas_common::cfl_steps(&mut s, 3);
         ALLOCATIONS.store(0, Ordering::Relaxed);
         COUNTING.store(true, Ordering::Relaxed);
-        for _ in 0..10 {
-            let dt = s.stable_dt();
-            s.step(dt).unwrap();
-        }
+        gas_common::cfl_steps(&mut s, 10);
         COUNTING.store(false, Ordering::Relaxed);
         ALLOCATIONS.load(Ordering::Relaxed)
     })

@@ -1,12 +1,29 @@
 //! Properties of the stepper: conservation, well balance, symmetry, order, thread independence.
 
+mod common;
 mod gas_common;
+use common::on_threads;
 use gas_common::*;
 use shockbed::gas::*;
 use std::f64::consts::PI;
 
 fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs().max(1e-300)
+}
+
+/// [`swirl`] on the periodic unit square split into `cells`, porosity `eps`.
+fn periodic_swirl(
+    cells: [usize; 2],
+    numerics: Numerics,
+    eps: impl Fn([f64; 2]) -> f64,
+) -> Solver<2> {
+    solver(
+        Grid::new(cells, [0.0; 2], [1.0; 2]),
+        numerics,
+        Boundaries::all(Boundary::Periodic),
+        eps,
+        swirl,
+    )
 }
 
 /// A smooth non-trivial 2D state on the unit square.
@@ -25,13 +42,7 @@ fn periodic_2d_conserves_mass_momentum_and_energy_to_round_off() {
         weno_hll(0.5),
         numerics(ReconstructionKind::WenoZ, RiemannKind::Hllc, 0.5),
     ] {
-        let mut s = solver(
-            Grid::new([40, 32], [0.0; 2], [1.0; 2]),
-            numerics,
-            Boundaries::all(Boundary::Periodic),
-            |_| 1.0,
-            swirl,
-        );
+        let mut s = periodic_swirl([40, 32], numerics, |_| 1.0);
         let before = s.totals();
         cfl_steps(&mut s, 100);
         let after = s.totals();
@@ -54,13 +65,7 @@ fn periodic_2d_conserves_mass_momentum_and_energy_to_round_off() {
 fn periodic_with_porosity_conserves_mass_and_energy() {
     // ∇ε exerts a force (p ∇ε), so momentum is not conserved; mass and energy are.
     let eps = |x: [f64; 2]| 0.6 + 0.3 * (2.0 * PI * x[0]).sin() * (2.0 * PI * x[1]).sin();
-    let mut s = solver(
-        Grid::new([32, 32], [0.0; 2], [1.0; 2]),
-        weno_hll(0.5),
-        Boundaries::all(Boundary::Periodic),
-        eps,
-        swirl,
-    );
+    let mut s = periodic_swirl([32, 32], weno_hll(0.5), eps);
     let before = s.totals();
     cfl_steps(&mut s, 100);
     let after = s.totals();
@@ -242,29 +247,19 @@ fn entropy_wave_l1(n: usize, reconstruction: ReconstructionKind) -> f64 {
         origin: 0.0,
     };
     let grid = Grid::new([n], [0.0], [1.0]);
-    let b = Boundaries::all(Boundary::Periodic);
-    let porosity = Porosity::new(&grid, &b, |_| 1.0);
-    let scales = Scales {
-        rho: 1.0,
-        velocity: 1.0,
-        p: 1.0,
-    };
     let dx = grid.dx[0];
     let cells = grid.clone();
     // initial cell averages (the scheme is a finite-volume one)
-    let mut s = Solver::new(
+    let mut s = solver(
         grid,
-        UNIT_GAS,
         numerics(reconstruction, RiemannKind::Hll, 0.1),
-        b,
-        porosity,
-        scales,
+        Boundaries::all(Boundary::Periodic),
+        |_| 1.0,
         |x| {
             wave.cell_average(x[0] - 0.5 * dx, x[0] + 0.5 * dx)
                 .primitive()
         },
-    )
-    .unwrap();
+    );
     run_to(&mut s, 1.0);
     let w = s.primitives();
     (0..n)
@@ -301,19 +296,9 @@ fn entropy_wave_converges_at_fifth_order() {
 #[test]
 fn results_do_not_depend_on_the_thread_count() {
     let run = |threads: usize| {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap();
-        pool.install(|| {
+        on_threads(threads, || {
             let eps = |x: [f64; 2]| 0.7 + 0.2 * (6.0 * x[0]).sin();
-            let mut s = solver(
-                Grid::new([64, 80], [0.0; 2], [1.0; 2]),
-                weno_hll(0.5),
-                Boundaries::all(Boundary::Periodic),
-                eps,
-                swirl,
-            );
+            let mut s = periodic_swirl([64, 80], weno_hll(0.5), eps);
             cfl_steps(&mut s, 20);
             s.conserved().clone()
         })
@@ -391,18 +376,19 @@ fn a_non_physical_state_is_reported_with_its_cell() {
     let grid = Grid::new([20], [0.0], [1.0]);
     let b = Boundaries::all(Boundary::Transmissive);
     let porosity = Porosity::new(&grid, &b, |_| 1.0);
-    let scales = Scales {
-        rho: 1.0,
-        velocity: 1.0,
-        p: 1.0,
-    };
-    let err = Solver::new(grid, UNIT_GAS, weno_hll(0.5), b, porosity, scales, |x| {
-        Primitive {
+    let err = Solver::new(
+        grid,
+        UNIT_GAS,
+        weno_hll(0.5),
+        b,
+        porosity,
+        UNIT_SCALES,
+        |x| Primitive {
             rho: 1.0,
             u: [0.0],
             p: if x[0] > 0.7 { -1.0 } else { 1.0 },
-        }
-    })
+        },
+    )
     .err()
     .expect("negative pressure is refused");
     assert_eq!(err.cell, vec![14]);

@@ -2,6 +2,9 @@
 //! configurations (periodic images, walled axes, grids of one or two cells), and a run's
 //! numbers do not depend on the thread count.
 
+mod common;
+
+use common::on_threads;
 use shockbed::parcels::packing::pack;
 use shockbed::parcels::random::{Random, STREAM_TEST};
 use shockbed::parcels::{
@@ -79,11 +82,7 @@ fn cell_list_pairs_equal_brute_force_pairs() {
 #[test]
 fn same_numbers_on_one_and_two_threads() {
     let run = |threads: usize| {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .expect("pool");
-        pool.install(|| {
+        on_threads(threads, || {
             let spec = PackingSpec::<2>::paper_parcels([60e-3, 20e-3], [false, true], 0.8, 11);
             let packing = pack(&spec).expect("packs");
             assert!(

@@ -34,6 +34,16 @@ pub fn run_command(case: &str, out: &std::path::Path, set: &[&str]) -> std::proc
     command
 }
 
+/// `f`'s value, computed on a fresh rayon pool of `threads` threads (the solvers' parallel
+/// loops then run on that many).
+pub fn on_threads<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .expect("thread pool")
+        .install(f)
+}
+
 /// Sends SIGINT (Ctrl-C) to a running child process.
 pub fn send_ctrl_c(child: &std::process::Child) {
     let kill = std::process::Command::new("kill")

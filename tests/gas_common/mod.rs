@@ -33,6 +33,13 @@ pub fn weno_hll(cfl: f64) -> Numerics {
     numerics(ReconstructionKind::Weno5, RiemannKind::Hll, cfl)
 }
 
+/// Unit scales of the textbook problems (for the solver's relative tolerances).
+pub const UNIT_SCALES: Scales = Scales {
+    rho: 1.0,
+    velocity: 1.0,
+    p: 1.0,
+};
+
 /// A solver on `grid` with porosity `eps(x)` and initial state `w(x)`.
 pub fn solver<const D: usize>(
     grid: Grid<D>,
@@ -42,13 +49,43 @@ pub fn solver<const D: usize>(
     w: impl Fn([f64; D]) -> Primitive<D>,
 ) -> Solver<D> {
     let porosity = Porosity::new(&grid, &boundaries, eps);
-    let scales = Scales {
-        rho: 1.0,
-        velocity: 1.0,
-        p: 1.0,
+    Solver::new(
+        grid,
+        UNIT_GAS,
+        numerics,
+        boundaries,
+        porosity,
+        UNIT_SCALES,
+        w,
+    )
+    .expect("physical initial state")
+}
+
+/// Sod's states (`toro(0)`) split at `position` along x in a box of square cells, 1 long in
+/// x and periodic across; transmissive at x = 0, `x_high` at x = 1; porosity `eps(x)`.
+pub fn sod_box<const D: usize>(
+    cells: [usize; D],
+    position: f64,
+    x_high: Boundary,
+    eps: impl Fn([f64; D]) -> f64,
+) -> Solver<D> {
+    let upper = std::array::from_fn(|k| cells[k] as f64 / cells[0] as f64);
+    let mut b = Boundaries::all(Boundary::Periodic);
+    b.low[0] = Boundary::Transmissive;
+    b.high[0] = x_high;
+    let (left, right, _, _) = toro(0);
+    let init = Initial::Riemann {
+        left,
+        right,
+        position,
     };
-    Solver::new(grid, UNIT_GAS, numerics, boundaries, porosity, scales, w)
-        .expect("physical initial state")
+    solver(
+        Grid::new(cells, [0.0; D], upper),
+        weno_hll(0.5),
+        b,
+        eps,
+        |x| init.at(x[0]).primitive(),
+    )
 }
 
 /// `n` steps at the CFL time step.
