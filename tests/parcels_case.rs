@@ -24,6 +24,26 @@ fn run_builtin(name: &str, overrides: &[&str], tag: &str) -> (PathBuf, Value) {
     (dir.clone(), serde_json::from_str(&summary).expect("json"))
 }
 
+/// The summary of a run of the built-in case `name`; its output folder is removed.
+fn run_summary(name: &str, overrides: &[&str], tag: &str) -> Value {
+    let (dir, summary) = run_builtin(name, overrides, tag);
+    let _ = std::fs::remove_dir_all(&dir);
+    summary
+}
+
+/// A packing's summary: the achieved fraction within 0.005 of `target`, overlaps ≤ 1 %.
+fn check_packing(name: &str, s: &Value, target: f64) {
+    let achieved = s["phi_achieved"].as_f64().expect("achieved");
+    assert!(
+        (achieved - target).abs() <= 0.005,
+        "{name}: phi {achieved} vs {target}"
+    );
+    assert!(
+        s["max_overlap_rel"].as_f64().expect("overlap") <= 0.01,
+        "{name}: {s}"
+    );
+}
+
 /// Rows of parcels.csv as (t, id, vx).
 fn parcel_rows(dir: &std::path::Path) -> Vec<(f64, usize, f64)> {
     let text = std::fs::read_to_string(dir.join("parcels.csv")).expect("parcels.csv");
@@ -73,14 +93,12 @@ fn collision_case_restitution_from_parcels_csv() {
 /// `parcels.mass_model = "disc"` changes the masses (and so t_c and Δt), not the law.
 #[test]
 fn disc_masses_collide_with_the_same_restitution() {
-    let (dir, sphere) = run_builtin("validation/dem-binary-collision", &[], "sphere");
-    let _ = std::fs::remove_dir_all(&dir);
-    let (dir, disc) = run_builtin(
+    let sphere = run_summary("validation/dem-binary-collision", &[], "sphere");
+    let disc = run_summary(
         "validation/dem-binary-collision",
         &["parcels.mass_model=\"disc\"", "parcels.disc_thickness=1e-4"],
         "disc",
     );
-    let _ = std::fs::remove_dir_all(&dir);
     // Disc of 0.4 mm, 0.1 mm thick: 2500 π (0.4e-3)²/4 · 1e-4 kg; t_c of two of them.
     let m = 2500.0 * std::f64::consts::PI * 0.16e-6 / 4.0 * 1e-4;
     let t_c =
@@ -112,7 +130,7 @@ fn built_in_packings_hit_their_targets() {
         .collect();
     assert_eq!(cases.len(), spec_targets.len());
     for name in cases {
-        let (dir, s) = run_builtin(
+        let s = run_summary(
             &name,
             &[
                 "column.length=0.03",
@@ -133,16 +151,7 @@ fn built_in_packings_hit_their_targets() {
             (target - expected).abs() < 6e-5,
             "{name}: target {target} vs Eq 21 {expected}"
         );
-        let achieved = s["phi_achieved"].as_f64().expect("achieved");
-        assert!(
-            (achieved - target).abs() <= 0.005,
-            "{name}: phi {achieved} vs {target}"
-        );
-        assert!(
-            s["max_overlap_rel"].as_f64().expect("overlap") <= 0.01,
-            "{name}: {s}"
-        );
-        let _ = std::fs::remove_dir_all(&dir);
+        check_packing(&name, &s, target);
     }
 }
 
@@ -186,7 +195,7 @@ fn outputs_of_a_short_run() {
 /// The same case in 3D: spheres in a 5 mm box pack to φ0 with small overlaps.
 #[test]
 fn three_dimensional_packing() {
-    let (dir, s) = run_builtin(
+    let s = run_summary(
         "dem/pack-C-1.56-0.5",
         &[
             "column.dimension=3",
@@ -198,16 +207,8 @@ fn three_dimensional_packing() {
         "three-d",
     );
     assert_eq!(s["dimension"].as_u64(), Some(3));
-    assert!(
-        (s["phi_achieved"].as_f64().expect("phi") - 0.5).abs() <= 0.005,
-        "{s}"
-    );
-    assert!(
-        s["max_overlap_rel"].as_f64().expect("overlap") <= 0.01,
-        "{s}"
-    );
+    check_packing("dem/pack-C-1.56-0.5 in 3D", &s, 0.5);
     assert!(s["parcels"].as_u64().expect("n") > 400);
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 fn load_error(overrides: &[&str]) -> CaseError {
@@ -220,35 +221,7 @@ fn load_error(overrides: &[&str]) -> CaseError {
 
 #[test]
 fn bad_input_names_the_key() {
-    let cases: &[(&[&str], &str)] = &[
-        (&["contact.restitution=0"], "contact.restitution"),
-        (&["contact.restitution=1.5"], "contact.restitution"),
-        (&["contact.k_n=-1"], "contact.k_n"),
-        (&["column.rho_p=0"], "column.rho_p"),
-        (&["column.d_min=0"], "column.d_min"),
-        (&["column.d_max=-1e-3"], "column.d_max"),
-        (&["column.d_min=1e-3"], "column.d_min"),
-        (&["column.phi0=0.65"], "column.phi0"),
-        (&["column.length=1e-3"], "column.length"),
-        (&["column.span=[1e-3]"], "column.span"),
-        (&["column.span=[0.01, 0.01]"], "column.span"),
-        (&["column.dimension=4"], "column.dimension"),
-        (&["numerics.dt_fraction=0.5"], "numerics.dt_fraction"),
-        (
-            &[
-                "parcels.mass_model=\"disc\"",
-                "column.dimension=3",
-                "column.span=[0.01, 0.01]",
-            ],
-            "parcels.mass_model",
-        ),
-        (
-            &["boundary.piston_speed=1", "boundary.x=\"periodic\""],
-            "boundary.piston_speed",
-        ),
-        (&["time.t_end=1e-3", "output.times=[2e-3]"], "output.times"),
-    ];
-    for (overrides, key) in cases {
+    let refused = |overrides: &[&str], key: &str| {
         let error = load_error(overrides);
         let message = error.to_string();
         assert!(
@@ -259,7 +232,39 @@ fn bad_input_names_the_key() {
             message.contains(key),
             "{overrides:?}: `{message}` does not name {key}"
         );
+    };
+    // a value out of its range: the message names the key it was set to
+    for set in [
+        "contact.restitution=0",
+        "contact.restitution=1.5",
+        "contact.k_n=-1",
+        "column.rho_p=0",
+        "column.d_min=0",
+        "column.d_max=-1e-3",
+        "column.d_min=1e-3",
+        "column.phi0=0.65",
+        "column.length=1e-3",
+        "column.span=[1e-3]",
+        "column.span=[0.01, 0.01]",
+        "column.dimension=4",
+        "numerics.dt_fraction=0.5",
+    ] {
+        refused(&[set], set.split('=').next().expect("KEY=VALUE"));
     }
+    // values that do not go together: the message names the one that is refused
+    refused(
+        &[
+            "parcels.mass_model=\"disc\"",
+            "column.dimension=3",
+            "column.span=[0.01, 0.01]",
+        ],
+        "parcels.mass_model",
+    );
+    refused(
+        &["boundary.piston_speed=1", "boundary.x=\"periodic\""],
+        "boundary.piston_speed",
+    );
+    refused(&["time.t_end=1e-3", "output.times=[2e-3]"], "output.times");
     let unknown = case::load(
         &Source {
             origin: "test.toml".into(),
