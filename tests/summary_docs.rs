@@ -64,58 +64,58 @@ fn check(section: &str, map: Map<String, Value>) {
     );
 }
 
+/// Each section of the docs against its struct, every sometimes-absent part present.
 #[test]
-fn the_common_fields_are_documented() {
-    let header = Header {
-        name: "case",
-        model: "gas",
-        version: "0.1.0",
-        seed: None,
-        wall_seconds: 0.0,
-        steps: 0,
-    };
-    check("Every model", to_map(&header).unwrap());
-}
-
-#[test]
-fn infiltration_results_are_documented() {
-    let results = InfiltrationResults {
-        max_stability_number: Some(0.0),
-        max_newton_iterations: Some(0),
-        mean_newton_iterations: Some(0.0),
-        similarity_max_abs_error: Some(None),
-        ..Default::default()
-    };
-    check("infiltration", to_map(&results).unwrap());
-}
-
-#[test]
-fn gas_results_are_documented() {
-    let results = GasResults {
-        span_variation: Some(0.0),
-        l1_error: Some(L1Error::default()),
-        reflection: Some(Reflection::default()),
-        ..Default::default()
-    };
-    check("gas", to_map(&results).unwrap());
-}
-
-#[test]
-fn dem_results_are_documented() {
-    let results = DemResults {
-        packing: Some(PackingResults::default()),
-        phi_local_mean: Some(0.0),
-        restitution_measured: Some(Restitution::default()),
-        ..Default::default()
-    };
-    check("dem", to_map(&results).unwrap());
-}
-
-#[test]
-fn cmp_pic_results_are_documented() {
-    let results = CmpPicResults {
-        restart: Some(Restart::default()),
-        ..Default::default()
-    };
-    check("cmp-pic", to_map(&results).unwrap());
+fn every_key_of_summary_json_is_documented() {
+    let sections = [
+        (
+            "Every model",
+            to_map(&Header {
+                name: "case",
+                model: "gas",
+                version: "0.1.0",
+                seed: None,
+                wall_seconds: 0.0,
+                steps: 0,
+            }),
+        ),
+        (
+            "infiltration",
+            to_map(&InfiltrationResults {
+                max_stability_number: Some(0.0),
+                max_newton_iterations: Some(0),
+                mean_newton_iterations: Some(0.0),
+                similarity_max_abs_error: Some(None),
+                ..Default::default()
+            }),
+        ),
+        (
+            "gas",
+            to_map(&GasResults {
+                span_variation: Some(0.0),
+                l1_error: Some(L1Error::default()),
+                reflection: Some(Reflection::default()),
+                ..Default::default()
+            }),
+        ),
+        (
+            "dem",
+            to_map(&DemResults {
+                packing: Some(PackingResults::default()),
+                phi_local_mean: Some(0.0),
+                restitution_measured: Some(Restitution::default()),
+                ..Default::default()
+            }),
+        ),
+        (
+            "cmp-pic",
+            to_map(&CmpPicResults {
+                restart: Some(Restart::default()),
+                ..Default::default()
+            }),
+        ),
+    ];
+    for (section, map) in sections {
+        check(section, map.unwrap_or_else(|e| panic!("{section}: {e}")));
+    }
 }
