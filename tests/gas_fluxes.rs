@@ -8,6 +8,11 @@ const AIR: IdealGas = IdealGas {
     r: 287.05,
 };
 
+/// The state (ρ, u, p).
+fn prim<const D: usize>(rho: f64, u: [f64; D], p: f64) -> Primitive<D> {
+    Primitive { rho, u, p }
+}
+
 fn states() -> Vec<Primitive<3>> {
     let mut out = Vec::new();
     for (i, rho) in [0.1, 1.0, 7.3].iter().enumerate() {
@@ -17,11 +22,7 @@ fn states() -> Vec<Primitive<3>> {
                 41.0 * j as f64 - 20.0,
                 5.5 * (i + j) as f64,
             ];
-            out.push(Primitive {
-                rho: *rho,
-                u,
-                p: *p,
-            });
+            out.push(prim(*rho, u, *p));
         }
     }
     out
@@ -61,16 +62,8 @@ fn hll_and_hllc_of_equal_states_are_the_physical_flux() {
 #[test]
 fn supersonic_states_take_the_upwind_flux() {
     let law = Euler { gas: AIR };
-    let wl = Primitive {
-        rho: 1.2,
-        u: [900.0, 3.0],
-        p: 1e5,
-    };
-    let wr = Primitive {
-        rho: 0.3,
-        u: [800.0, -7.0],
-        p: 2e4,
-    };
+    let wl = prim(1.2, [900.0, 3.0], 1e5);
+    let wr = prim(0.3, [800.0, -7.0], 2e4);
     assert!(close3(&Hll::flux(&law, &wl, &wr, 0), &law.flux(&wl, 0)));
     assert!(close3(&Hllc::flux(&law, &wl, &wr, 0), &law.flux(&wl, 0)));
     let (ml, mr) = (mirror(&wl), mirror(&wr));
@@ -78,12 +71,9 @@ fn supersonic_states_take_the_upwind_flux() {
     assert!(close3(&Hll::flux(&law, &mr, &ml, 0), &law.flux(&ml, 0)));
 }
 
+/// `w` seen in a mirror normal to x.
 fn mirror(w: &Primitive<2>) -> Primitive<2> {
-    Primitive {
-        rho: w.rho,
-        u: [-w.u[0], w.u[1]],
-        p: w.p,
-    }
+    prim(w.rho, [-w.u[0], w.u[1]], w.p)
 }
 
 fn close3(a: &Conserved<2>, b: &Conserved<2>) -> bool {
@@ -100,16 +90,8 @@ fn close3(a: &Conserved<2>, b: &Conserved<2>) -> bool {
 fn hllc_resolves_an_isolated_contact_between_asymmetric_states() {
     let law = Euler { gas: AIR };
     for u in [35.0, -35.0] {
-        let wl = Primitive {
-            rho: 5.0,
-            u: [u, 12.0],
-            p: 2e5,
-        };
-        let wr = Primitive {
-            rho: 0.2,
-            u: [u, -40.0],
-            p: 2e5,
-        };
+        let wl = prim(5.0, [u, 12.0], 2e5);
+        let wr = prim(0.2, [u, -40.0], 2e5);
         let upwind = if u > 0.0 { wl } else { wr };
         assert!(
             close3(&Hllc::flux(&law, &wl, &wr, 0), &law.flux(&upwind, 0)),
@@ -117,16 +99,8 @@ fn hllc_resolves_an_isolated_contact_between_asymmetric_states() {
         );
     }
     // A stationary contact: only the pressure acts.
-    let wl = Primitive {
-        rho: 5.0,
-        u: [0.0],
-        p: 2e5,
-    };
-    let wr = Primitive {
-        rho: 0.2,
-        u: [0.0],
-        p: 2e5,
-    };
+    let wl = prim(5.0, [0.0], 2e5);
+    let wr = prim(0.2, [0.0], 2e5);
     let f = Hllc::flux(&law, &wl, &wr, 0);
     assert!(
         f.mass.abs() < 1e-10 && (f.momentum[0] - 2e5).abs() < 1e-9 && f.energy.abs() < 1e-8,
@@ -152,16 +126,8 @@ fn isolated_shocks_between_asymmetric_states_get_the_exact_flux() {
         // frames in which the shock moves right (S > 0) or left (S < 0) through the face
         for frame in [-0.5 * speed, 0.0, -1.5 * speed, -0.99 * speed - behind.u] {
             let s = speed + frame;
-            let wl = Primitive {
-                rho: behind.rho,
-                u: [behind.u + frame, 3.0],
-                p: behind.p,
-            };
-            let wr = Primitive {
-                rho: ahead.rho,
-                u: [ahead.u + frame, 3.0],
-                p: ahead.p,
-            };
+            let wl = prim(behind.rho, [behind.u + frame, 3.0], behind.p);
+            let wr = prim(ahead.rho, [ahead.u + frame, 3.0], ahead.p);
             let exact = if s > 0.0 {
                 law.flux(&wl, 0)
             } else {
@@ -186,18 +152,7 @@ fn isolated_shocks_between_asymmetric_states_get_the_exact_flux() {
                 );
             }
             // the mirror image: a left-moving shock, the states swapped
-            let (ml, mr) = (
-                Primitive {
-                    rho: wr.rho,
-                    u: [-wr.u[0], 3.0],
-                    p: wr.p,
-                },
-                Primitive {
-                    rho: wl.rho,
-                    u: [-wl.u[0], 3.0],
-                    p: wl.p,
-                },
-            );
+            let (ml, mr) = (mirror(&wr), mirror(&wl));
             let mirrored = Hll::flux(&law, &ml, &mr, 0);
             assert!((mirrored.mass + exact.mass).abs() < 1e-12 * exact.mass.abs().max(1.0));
             assert!((mirrored.energy + exact.energy).abs() < 1e-12 * exact.energy.abs().max(1.0));
@@ -221,19 +176,7 @@ fn exact_solver_reproduces_toros_star_states() {
         ),
     ];
     for (l, r, p, u) in table {
-        let e = ExactRiemann::new(
-            Primitive {
-                rho: l.0,
-                u: [l.1],
-                p: l.2,
-            },
-            Primitive {
-                rho: r.0,
-                u: [r.1],
-                p: r.2,
-            },
-            1.4,
-        );
+        let e = ExactRiemann::new(prim(l.0, [l.1], l.2), prim(r.0, [r.1], r.2), 1.4);
         assert!(
             (e.p_star - p).abs() <= 6e-6 * p.max(1.0),
             "p* {} vs {p}",
@@ -259,16 +202,8 @@ fn exact_reflection_equals_eqs_16_and_26() {
             p: 1e5,
         };
         let behind = post_shock(&AIR, mach, ahead);
-        let towards = Primitive {
-            rho: behind.rho,
-            u: [behind.u],
-            p: behind.p,
-        };
-        let mirrored = Primitive {
-            rho: behind.rho,
-            u: [-behind.u],
-            p: behind.p,
-        };
+        let towards = prim(behind.rho, [behind.u], behind.p);
+        let mirrored = prim(behind.rho, [-behind.u], behind.p);
         let e = ExactRiemann::new(towards, mirrored, g);
         let p5 = shockbed::theory::reflected_pressure(mach, g, 1e5);
         let t5 = shockbed::theory::reflected_temperature(mach, g, 298.0);
