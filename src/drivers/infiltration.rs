@@ -313,6 +313,16 @@ fn similarity_error(
         .fold(None, |m: Option<f64>, e| Some(m.map_or(e, |m| m.max(e))))
 }
 
+/// A chart titled "<case>: `title`" with the axes' labels and no series yet.
+fn chart(case: &InfiltrationCase, title: &str, x_label: &str, y_label: &str) -> Chart {
+    Chart {
+        title: format!("{}: {title}", case.name),
+        x_label: x_label.into(),
+        y_label: y_label.into(),
+        ..Chart::default()
+    }
+}
+
 fn time_label(t: f64) -> String {
     format!("t = {:.3} ms", t * 1e3)
 }
@@ -329,12 +339,12 @@ fn write_plots(
     output::create_dir(&dir)?;
     let n = problem.intervals;
     let chi: Vec<f64> = (0..=n).map(|i| problem.x(i) / problem.length).collect();
-    let mut theta = Chart {
-        title: format!("{}: scaled pressure in the column", case.name),
-        x_label: "chi = x / L".into(),
-        y_label: "theta = (P - P0) / (P_r - P0)".into(),
-        ..Chart::default()
-    };
+    let mut theta = chart(
+        case,
+        "scaled pressure in the column",
+        "chi = x / L",
+        "theta = (P - P0) / (P_r - P0)",
+    );
     for s in snapshots {
         theta.series.push(Series::new(
             time_label(s.t),
@@ -370,12 +380,7 @@ fn write_velocity_plot(
     let c = &case.column;
     let p5 = theory::reflected_pressure(case.shock.mach, case.gas.gamma, case.gas.p0);
     let v_sc = theory::velocity_scale(p5, case.gas.p0, c.length, case.gas.mu, c.phi0, c.d_p);
-    let mut velocity = Chart {
-        title: format!("{}: gas velocity (lab frame)", case.name),
-        x_label: "x / d_p".into(),
-        y_label: "u_f / V_sc".into(),
-        ..Chart::default()
-    };
+    let mut velocity = chart(case, "gas velocity (lab frame)", "x / d_p", "u_f / V_sc");
     for s in snapshots {
         velocity.series.push(Series::new(
             time_label(s.t),
@@ -400,10 +405,8 @@ fn write_plateau_plot(
         let eq24 = theory::plateau_isothermal(c.phi0, c.phi_comp, case.gas.p0, problem.p_r);
         let (t0, t1) = (plateau_history[0].0 * 1e3, case.time.t_end * 1e3);
         let window_end = diagnostics::valid_window_end(problem, case.time.t_end) * 1e3;
+        let title = "plateau pressure behind the front";
         let plateau = Chart {
-            title: format!("{}: plateau pressure behind the front", case.name),
-            x_label: "t (ms)".into(),
-            y_label: "theta at the front tail".into(),
             y_range: Some((0.0, 1.0)),
             series: vec![
                 Series::new(
@@ -425,7 +428,7 @@ fn write_plateau_plot(
                     Style::Dashed,
                 ),
             ],
-            ..Chart::default()
+            ..chart(case, title, "t (ms)", "theta at the front tail")
         };
         plot::write_png(&dir.join("theta_plateau.png"), &plateau)?;
     }

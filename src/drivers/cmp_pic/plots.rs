@@ -101,9 +101,21 @@ struct Figures<'a> {
 }
 
 impl Figures<'_> {
+    /// A chart titled "<case>: `title`" with the axes' labels and `series`; the ranges and
+    /// the legend at their defaults.
+    fn chart(&self, title: &str, x_label: &str, y_label: &str, series: Vec<Series>) -> Chart {
+        Chart {
+            title: format!("{}: {title}", self.case.name),
+            x_label: x_label.into(),
+            y_label: y_label.into(),
+            series,
+            ..Default::default()
+        }
+    }
+
     /// Fig. 6a: θ(x̃) at every snapshot.
     fn theta(&self, snapshots: &[(f64, Profile, Front)]) -> Result<()> {
-        let (s, name, plots) = (&self.scales, &self.case.name, &self.plots);
+        let (s, plots) = (&self.scales, &self.plots);
         let theta = snapshots
             .iter()
             .map(|(t, profile, _)| {
@@ -111,23 +123,14 @@ impl Figures<'_> {
                 profile_series(s, s.time_label(*t), profile, &profile.p, theta)
             })
             .collect();
-        write_chart(
-            &plots.join("theta.png"),
-            Chart {
-                title: format!("{name}: scaled pressure"),
-                x_label: X_LABEL.into(),
-                y_label: "θ = (P − P0)/(P_r − P0)".into(),
-                series: theta,
-                ..Default::default()
-            },
-            Vec::new(),
-        )
+        let chart = self.chart("scaled pressure", X_LABEL, "θ = (P − P0)/(P_r − P0)", theta);
+        write_chart(&plots.join("theta.png"), chart, Vec::new())
     }
 
     /// Fig. 8a: ũ_f(x̃) in the column at every snapshot (upstream, the gas behind the
     /// incident shock is an order of magnitude faster).
     fn gas_velocity(&self, snapshots: &[(f64, Profile, Front)]) -> Result<()> {
-        let (s, name, plots) = (&self.scales, &self.case.name, &self.plots);
+        let (s, plots) = (&self.scales, &self.plots);
         let in_column = (0.0, self.case.column.length / s.d_p);
         let u_f = snapshots
             .iter()
@@ -140,26 +143,17 @@ impl Figures<'_> {
                 series
             })
             .collect();
-        write_chart(
-            &plots.join("u_f.png"),
-            Chart {
-                title: format!(
-                    "{name}: gas velocity in the column (V_sc = {:.3} m/s)",
-                    s.v_sc
-                ),
-                x_label: X_LABEL.into(),
-                y_label: "ũ_f = u_f/V_sc".into(),
-                series: u_f,
-                x_range: Some(in_column),
-                ..Default::default()
-            },
-            Vec::new(),
-        )
+        let title = format!("gas velocity in the column (V_sc = {:.3} m/s)", s.v_sc);
+        let chart = Chart {
+            x_range: Some(in_column),
+            ..self.chart(&title, X_LABEL, "ũ_f = u_f/V_sc", u_f)
+        };
+        write_chart(&plots.join("u_f.png"), chart, Vec::new())
     }
 
     /// Figs 4c-d: u_p(x̃) and φ(x̃) at the last snapshot, with its CF tail, centre and head.
     fn front(&self, snapshots: &[(f64, Profile, Front)]) -> Result<()> {
-        let (s, name, plots) = (&self.scales, &self.case.name, &self.plots);
+        let (s, plots) = (&self.scales, &self.plots);
         if let Some((t, profile, front)) = snapshots.last() {
             let markers = [
                 ("CF tail (95 %)", front.x_tail),
@@ -180,18 +174,12 @@ impl Figures<'_> {
                         Series::new(label, vec![(x, lo), (x, hi)], Style::Dashed)
                     })
                     .collect();
-                write_chart(
-                    &plots.join(file),
-                    Chart {
-                        title: format!("{name}: compaction front at t = {:.2} ms", t * 1e3),
-                        x_label: X_LABEL.into(),
-                        y_label: y_label.into(),
-                        series: vec![data],
-                        legend: Legend::LowerLeft,
-                        ..Default::default()
-                    },
-                    lines,
-                )?;
+                let title = format!("compaction front at t = {:.2} ms", t * 1e3);
+                let chart = Chart {
+                    legend: Legend::LowerLeft,
+                    ..self.chart(&title, X_LABEL, y_label, vec![data])
+                };
+                write_chart(&plots.join(file), chart, lines)?;
             }
         }
         Ok(())
@@ -199,28 +187,21 @@ impl Figures<'_> {
 
     /// Fig. 4e: w_CF/d_p(t̃).
     fn width(&self, records: &[Record]) -> Result<()> {
-        let (s, name, plots) = (&self.scales, &self.case.name, &self.plots);
+        let (s, plots) = (&self.scales, &self.plots);
         let w_cf = records
             .iter()
             .map(|r| (r.t / s.t_sc, r.front.w_cf / s.d_p))
             .collect();
-        write_chart(
-            &plots.join("w_cf.png"),
-            Chart {
-                title: format!("{name}: compaction-front width"),
-                x_label: T_LABEL.into(),
-                y_label: "w_CF / d_p".into(),
-                series: vec![Series::new("w_CF = x_head − x_tail", w_cf, Style::Line)],
-                legend: Legend::UpperLeft,
-                ..Default::default()
-            },
-            Vec::new(),
-        )
+        let series = vec![Series::new("w_CF = x_head − x_tail", w_cf, Style::Line)];
+        let chart = Chart {
+            legend: Legend::UpperLeft,
+            ..self.chart("compaction-front width", T_LABEL, "w_CF / d_p", series)
+        };
+        write_chart(&plots.join("w_cf.png"), chart, Vec::new())
     }
 
     /// Fig. 10b: P(t) at the probes.
     fn probes(&self, records: &[Record], probe_pressures: &[Vec<f64>]) -> Result<()> {
-        let (name, plots) = (&self.case.name, &self.plots);
         let probes = self
             .case
             .output
@@ -237,23 +218,16 @@ impl Figures<'_> {
                 Series::new(format!("{mm} mm from the face"), points, Style::Line)
             })
             .collect();
-        write_chart(
-            &plots.join("probes.png"),
-            Chart {
-                title: format!("{name}: pressure at the probes"),
-                x_label: "t (ms)".into(),
-                y_label: "P (bar)".into(),
-                series: probes,
-                legend: Legend::LowerRight,
-                ..Default::default()
-            },
-            Vec::new(),
-        )
+        let chart = Chart {
+            legend: Legend::LowerRight,
+            ..self.chart("pressure at the probes", "t (ms)", "P (bar)", probes)
+        };
+        write_chart(&self.plots.join("probes.png"), chart, Vec::new())
     }
 
     /// Fig. 17a: P_upstream(t) against Table 1's P_r and Eq 16's P5.
     fn upstream(&self, records: &[Record]) -> Result<()> {
-        let (s, name, plots) = (&self.scales, &self.case.name, &self.plots);
+        let s = &self.scales;
         let upstream: Vec<(f64, f64)> = records
             .iter()
             .map(|r| (r.t * 1e3, r.front.p_upstream / BAR))
@@ -273,18 +247,13 @@ impl Figures<'_> {
                 s.p5,
             )]
         };
-        write_chart(
-            &plots.join("p_upstream.png"),
-            Chart {
-                title: format!("{name}: pressure at the upstream surface"),
-                x_label: "t (ms)".into(),
-                y_label: "P_upstream (bar)".into(),
-                series: vec![Series::new("P at x_US − Δx", upstream, Style::Line)],
-                legend: Legend::LowerRight,
-                ..Default::default()
-            },
-            references,
-        )
+        let series = vec![Series::new("P at x_US − Δx", upstream, Style::Line)];
+        let title = "pressure at the upstream surface";
+        let chart = Chart {
+            legend: Legend::LowerRight,
+            ..self.chart(title, "t (ms)", "P_upstream (bar)", series)
+        };
+        write_chart(&self.plots.join("p_upstream.png"), chart, references)
     }
 }
 
