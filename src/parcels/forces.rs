@@ -81,19 +81,11 @@ pub fn contact_accelerations<const D: usize>(
     law: &ContactLaw,
     domain: &Domain<D>,
 ) -> f64 {
-    let Parcels {
-        position,
-        velocity,
-        acceleration,
-        diameter,
-        mass,
-        ..
-    } = parcels;
     let kernel = Kernel {
-        position,
-        velocity,
-        diameter,
-        mass,
+        position: &parcels.position,
+        velocity: &parcels.velocity,
+        diameter: &parcels.diameter,
+        mass: &parcels.mass,
         neighbours,
         damping,
         law,
@@ -103,7 +95,8 @@ pub fn contact_accelerations<const D: usize>(
     #[cfg(target_arch = "x86_64")]
     let fast =
         std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma");
-    acceleration
+    parcels
+        .acceleration
         .par_chunks_mut(CHUNK)
         .enumerate()
         .map(|(chunk, out)| {
