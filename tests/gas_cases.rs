@@ -7,24 +7,15 @@ mod gas_common;
 use std::path::Path;
 use std::process::Command;
 
-use common::{builtin_case, temp_dir};
+use common::{builtin_case, builtin_error, run_builtin, temp_dir};
 use gas_common::RIEMANN_L1_BOUNDS;
 use serde_json::Value;
 use shockbed::case::{self, Source};
 use shockbed::drivers::{RunContext, run_case};
 
-/// Runs a built-in case with overrides; returns its summary and output folder.
+/// Runs a built-in case with overrides on two threads; returns its summary and output folder.
 fn run(name: &str, overrides: &[&str]) -> (Value, std::path::PathBuf) {
-    let case = builtin_case(name, overrides);
-    let out = temp_dir(&name.replace('/', "-"));
-    let ctx = RunContext {
-        out_dir: out.clone(),
-        quiet: true,
-        threads: Some(2),
-    };
-    run_case(&case, &ctx).unwrap_or_else(|e| panic!("{name}: {e}"));
-    let summary =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let (out, summary) = run_builtin(name, overrides, &name.replace('/', "-"), 2);
     (summary, out)
 }
 
@@ -201,13 +192,7 @@ fn thread_count_does_not_change_the_numbers() {
 }
 
 fn refused(overrides: &[&str]) -> String {
-    let source = shockbed::case::builtin::find("validation/sod")
-        .unwrap()
-        .source();
-    let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
-    case::load(&source, &overrides)
-        .expect_err("should be refused")
-        .to_string()
+    builtin_error("validation/sod", overrides).to_string()
 }
 
 #[test]

@@ -6,22 +6,13 @@ mod common;
 
 use std::path::PathBuf;
 
-use common::{builtin_case, temp_dir as out_dir};
+use common::{builtin_error, temp_dir as out_dir};
 use serde_json::Value;
 use shockbed::case::{self, CaseError, Source, builtin};
-use shockbed::drivers::{RunContext, run_case};
 
+/// Runs a built-in case on one thread: its output folder and summary.
 fn run_builtin(name: &str, overrides: &[&str], tag: &str) -> (PathBuf, Value) {
-    let case = builtin_case(name, overrides);
-    let dir = out_dir(tag);
-    let ctx = RunContext {
-        out_dir: dir.clone(),
-        quiet: true,
-        threads: Some(1),
-    };
-    run_case(&case, &ctx).expect("run");
-    let summary = std::fs::read_to_string(dir.join("summary.json")).expect("summary");
-    (dir.clone(), serde_json::from_str(&summary).expect("json"))
+    common::run_builtin(name, overrides, tag, 1)
 }
 
 /// The summary of a run of the built-in case `name`; its output folder is removed.
@@ -212,11 +203,7 @@ fn three_dimensional_packing() {
 }
 
 fn load_error(overrides: &[&str]) -> CaseError {
-    let source = builtin::find("dem/pack-C-1.56-0.5")
-        .expect("built-in")
-        .source();
-    let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
-    case::load(&source, &overrides).expect_err("must be rejected")
+    builtin_error("dem/pack-C-1.56-0.5", overrides)
 }
 
 #[test]

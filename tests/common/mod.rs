@@ -4,7 +4,9 @@
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use shockbed::case::{self, Case, builtin};
+use serde_json::Value;
+use shockbed::case::{self, Case, CaseError, builtin};
+use shockbed::drivers::{RunContext, run_case};
 
 /// A fresh, empty folder under the system temp dir, unique to this test process and call.
 pub fn temp_dir(tag: &str) -> PathBuf {
@@ -16,11 +18,41 @@ pub fn temp_dir(tag: &str) -> PathBuf {
     dir
 }
 
+/// A built-in case with `--set` overrides, or the error that refuses them.
+pub fn load_builtin(name: &str, overrides: &[&str]) -> Result<Case, CaseError> {
+    let source = builtin::find(name)
+        .unwrap_or_else(|e| panic!("{e}"))
+        .source();
+    let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    case::load(&source, &overrides)
+}
+
 /// A built-in case with `--set` overrides.
 pub fn builtin_case(name: &str, overrides: &[&str]) -> Case {
-    let source = builtin::find(name).unwrap().source();
-    let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
-    case::load(&source, &overrides).unwrap()
+    load_builtin(name, overrides).unwrap_or_else(|e| panic!("{name} {overrides:?}: {e}"))
+}
+
+/// The error that refuses a built-in case with `--set` overrides.
+pub fn builtin_error(name: &str, overrides: &[&str]) -> CaseError {
+    load_builtin(name, overrides).expect_err("should be refused")
+}
+
+/// Runs a built-in case with `--set` overrides on `threads` threads into a fresh folder
+/// (named after `tag`); the folder and its `summary.json`.
+pub fn run_builtin(name: &str, overrides: &[&str], tag: &str, threads: usize) -> (PathBuf, Value) {
+    let case = builtin_case(name, overrides);
+    let dir = temp_dir(tag);
+    let ctx = RunContext {
+        out_dir: dir.clone(),
+        quiet: true,
+        threads: Some(threads),
+    };
+    run_case(&case, &ctx).unwrap_or_else(|e| panic!("{name} {overrides:?}: {e}"));
+    let summary = std::fs::read_to_string(dir.join("summary.json")).expect("summary.json");
+    (
+        dir,
+        serde_json::from_str(&summary).expect("summary.json is JSON"),
+    )
 }
 
 /// `shockbed run --case CASE --quiet --out OUT --set S ...`, ready to run or spawn.
