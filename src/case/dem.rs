@@ -5,7 +5,8 @@ use serde::{Deserialize, Serialize};
 use super::bed::{Bed, Column, ColumnModel, Contact, PackingTable, ParcelTable};
 use super::common::{Numerics, NumericsModel};
 use super::keys::{Absent, Field};
-use super::{Invalid, Validate, require_positive};
+use super::table::table;
+use super::{Invalid, Validate, require_name, require_positive, require_zero_or_positive};
 
 /// A complete DEM case; every table has the documented defaults (the paper's C-1.56-0.5 bed).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -65,22 +66,13 @@ pub enum XBoundary {
     Periodic,
 }
 
-/// `[boundary]`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct Boundary {
-    /// The ends along x.
-    pub x: XBoundary,
-    /// Speed (m/s, towards +x) of the wall at x = 0 after packing: a piston.
-    pub piston_speed: f64,
-}
-
-impl Default for Boundary {
-    fn default() -> Self {
-        Boundary {
-            x: XBoundary::Walls,
-            piston_speed: 0.0,
-        }
+table! {
+    /// `[boundary]`.
+    pub struct Boundary {
+        /// The ends along x.
+        pub x: XBoundary = XBoundary::Walls,
+        /// Speed (m/s, towards +x) of the wall at x = 0 after packing: a piston.
+        pub piston_speed: f64 = 0.0,
     }
 }
 
@@ -95,68 +87,40 @@ pub enum Setup {
     Collision,
 }
 
-/// `[initial]`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct Initial {
-    /// How the parcels start.
-    pub setup: Setup,
-    /// Packing: random velocities of this magnitude (m/s), zero total momentum.
-    /// Collision: the approach speed.
-    pub speed: f64,
-    /// Seed of diameters, positions and velocities.
-    pub seed: u64,
-}
-
-impl Default for Initial {
-    fn default() -> Self {
-        Initial {
-            setup: Setup::Packing,
-            speed: 0.0,
-            seed: 1,
-        }
+table! {
+    /// `[initial]`.
+    pub struct Initial {
+        /// How the parcels start.
+        pub setup: Setup = Setup::Packing,
+        /// Packing: random velocities of this magnitude (m/s), zero total momentum.
+        /// Collision: the approach speed.
+        pub speed: f64 = 0.0,
+        /// Seed of diameters, positions and velocities.
+        pub seed: u64 = 1,
     }
 }
 
-/// `[time]`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct Time {
-    /// Simulated time after the setup (s); 0 writes the packing only.
-    pub t_end: f64,
-}
-
-impl Default for Time {
-    fn default() -> Self {
-        Time { t_end: 0.0 }
+table! {
+    /// `[time]`.
+    pub struct Time {
+        /// Simulated time after the setup (s); 0 writes the packing only.
+        pub t_end: f64 = 0.0,
     }
 }
 
-/// `[output]`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct Output {
-    /// Times (s) at which parcels, profiles and VTK are written (besides t = 0 and the end).
-    pub times: Vec<f64>,
-    /// Bin width of the span-averaged profiles (m).
-    pub profile_dx: f64,
-    /// Write `parcels.csv` (a large file for big packings).
-    pub parcels: bool,
-    /// Write `vtk/*.vtu` and `vtk/series.pvd`.
-    pub vtk: bool,
-    /// Write the PNG figures.
-    pub plots: bool,
-}
-
-impl Default for Output {
-    fn default() -> Self {
-        Output {
-            times: Vec::new(),
-            profile_dx: 1e-3,
-            parcels: true,
-            vtk: true,
-            plots: true,
-        }
+table! {
+    /// `[output]`.
+    pub struct Output {
+        /// Times (s) at which parcels, profiles and VTK are written (besides t = 0 and the end).
+        pub times: Vec<f64> = Vec::new(),
+        /// Bin width of the span-averaged profiles (m).
+        pub profile_dx: f64 = 1e-3,
+        /// Write `parcels.csv` (a large file for big packings).
+        pub parcels: bool = true,
+        /// Write `vtk/*.vtu` and `vtk/series.pvd`.
+        pub vtk: bool = true,
+        /// Write the PNG figures.
+        pub plots: bool = true,
     }
 }
 
@@ -208,13 +172,7 @@ impl Initial {
             ));
         }
         let speed = self.speed;
-        if !(speed >= 0.0 && speed.is_finite()) {
-            return Err(Invalid::new(
-                "initial.speed",
-                speed,
-                "must be zero or positive",
-            ));
-        }
+        require_zero_or_positive("initial.speed", speed)?;
         if self.setup == Setup::Collision && speed <= 0.0 {
             return Err(Invalid::new(
                 "initial.speed",
@@ -244,20 +202,12 @@ impl Output {
 
 impl Validate for DemCase {
     fn validate(&self) -> Result<(), Invalid> {
-        if self.name.trim().is_empty() {
-            return Err(Invalid::new("name", "\"\"", "must not be empty"));
-        }
+        require_name(&self.name)?;
         self.bed().validate(self.initial.setup == Setup::Packing)?;
         self.boundary.validate()?;
         self.initial.validate(&self.boundary)?;
         let t_end = self.time.t_end;
-        if !(t_end >= 0.0 && t_end.is_finite()) {
-            return Err(Invalid::new(
-                "time.t_end",
-                t_end,
-                "must be zero or positive",
-            ));
-        }
+        require_zero_or_positive("time.t_end", t_end)?;
         self.output.validate(t_end)
     }
 }

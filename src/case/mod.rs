@@ -15,6 +15,7 @@ pub mod infiltration;
 pub mod keys;
 mod locate;
 mod overrides;
+mod table;
 
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -162,6 +163,24 @@ pub fn require_positive(key: &str, value: f64) -> Result<(), Invalid> {
         Ok(())
     } else {
         Err(Invalid::new(key, num(value), "must be positive"))
+    }
+}
+
+/// Checks `value >= 0` (and finite) and names the key otherwise.
+pub fn require_zero_or_positive(key: &str, value: f64) -> Result<(), Invalid> {
+    if value >= 0.0 && value.is_finite() {
+        Ok(())
+    } else {
+        Err(Invalid::new(key, value, "must be zero or positive"))
+    }
+}
+
+/// Checks that a case's `name` holds more than white space.
+pub fn require_name(name: &str) -> Result<(), Invalid> {
+    if name.trim().is_empty() {
+        Err(Invalid::new("name", "\"\"", "must not be empty"))
+    } else {
+        Ok(())
     }
 }
 
