@@ -11,19 +11,7 @@ use std::time::{Duration, Instant};
 
 const BIN: &str = env!("CARGO_BIN_EXE_shockbed");
 
-/// A tiny shock tube: 1 cm of gas, 2 cm of column, 5 mm span, 1 mm cells (~0.5 s to
-/// t = 1e-4 s in release).
-const TINY: &[&str] = &[
-    "column.length=0.02",
-    "column.upstream=0.01",
-    "column.span=[0.005]",
-    "shock.offset=2e-3",
-    "output.probes=[0.0]",
-    "output.vtk=false",
-    "output.plots=false",
-    "output.parcels=false",
-    "time.stop_margin=0",
-];
+use common::TINY_TUBE as TINY;
 
 /// A fresh output folder, unique to the test.
 fn scratch(test: &str) -> PathBuf {
@@ -48,7 +36,7 @@ fn tiny_args(out: &Path, extra: &[&str]) -> Vec<String> {
     .map(|s| s.to_string())
     .collect();
     a.push(out.display().to_string());
-    for s in TINY.iter().chain(extra) {
+    for s in TINY.iter().chain(&["output.parcels=false"]).chain(extra) {
         a.push("--set".into());
         a.push(s.to_string());
     }

@@ -11,22 +11,15 @@ use std::path::Path;
 use common::{run_command, temp_dir};
 use serde_json::Value;
 
-/// A tiny shock tube (1 cm of gas, 2 cm of column; about a second per member in release).
-const TINY: &[&str] = &[
-    "column.length=0.02",
-    "column.upstream=0.01",
-    "column.span=[0.005]",
-    "shock.offset=2e-3",
-    "output.probes=[0.0]",
-    "output.vtk=false",
-    "output.plots=false",
-    "time.stop_margin=0",
-    "time.t_end=2e-4",
-    "output.times=[1e-4]",
-];
+/// The tiny shock tube, to t = 2e-4 s with an output at 1e-4 s.
+fn tiny() -> Vec<&'static str> {
+    let mut set = common::TINY_TUBE.to_vec();
+    set.extend(["time.t_end=2e-4", "output.times=[1e-4]"]);
+    set
+}
 
 fn run(out: &Path, extra: &[&str]) {
-    let mut set: Vec<&str> = TINY.to_vec();
+    let mut set = tiny();
     set.extend(extra);
     let mut command = run_command("cmp-pic/C-1.56-0.5-quick", out, &set);
     let o = command.output().expect("run shockbed");
@@ -52,7 +45,7 @@ fn read(path: &Path) -> String {
 fn an_ensemble_gives_the_statistics_of_its_members() {
     let out = temp_dir("ensemble");
     let mut set: Vec<String> = Vec::new();
-    for s in TINY {
+    for s in tiny() {
         set.extend(["--set".to_string(), s.to_string()]);
     }
     let mut args = vec!["run", "--case", "cmp-pic/C-1.56-0.5-quick", "--quiet"];

@@ -84,3 +84,16 @@ pub fn send_ctrl_c(child: &std::process::Child) {
         .expect("kill -INT");
     assert!(kill.success());
 }
+
+/// `--set` overrides that make `cmp-pic/C-1.56-0.5-quick` a tiny shock tube: 1 cm of gas,
+/// 2 cm of column, 5 mm span, 1 mm cells (about half a second to t = 1e-4 s in release).
+pub const TINY_TUBE: &[&str] = &[
+    "column.length=0.02",
+    "column.upstream=0.01",
+    "column.span=[0.005]",
+    "shock.offset=2e-3",
+    "output.probes=[0.0]",
+    "output.vtk=false",
+    "output.plots=false",
+    "time.stop_margin=0",
+];
