@@ -14,7 +14,7 @@ use super::common::{
 use super::keys::Field;
 use super::{Invalid, Validate, num, require_open, require_positive};
 use crate::coupling::DragKind;
-use crate::gas::MIN_CELLS;
+use crate::gas::min_cells;
 
 /// A complete CMP-PIC case; every table has the documented defaults (C-1.56-0.5-quick).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -375,14 +375,33 @@ impl CmpPicCase {
                 ));
             }
         }
-        if let Some(n) = self.cells().iter().find(|&&n| n < MIN_CELLS) {
-            return Err(Invalid::new(
-                "grid.dx",
-                num(dx),
-                format!(
-                    "leaves {n} cells on an axis; each needs at least {MIN_CELLS} (the WENO5 stencil)"
-                ),
-            ));
+        self.validate_cell_counts()
+    }
+
+    /// Each axis holds [`min_cells`] cells: 5 along x (open ends; 3 in the closed box, which
+    /// wraps), 3 across the periodic span.
+    fn validate_cell_counts(&self) -> Result<(), Invalid> {
+        let dx = self.grid.dx;
+        let periodic = [self.periodic_x(), true, true];
+        for (k, &n) in self.cells().iter().enumerate() {
+            let needed = min_cells(periodic[k]);
+            if n < needed {
+                let (key, length) = if k == 0 {
+                    ("column.length + column.upstream", self.tube_length())
+                } else {
+                    ("column.span", self.column.span[k - 1])
+                };
+                let why = if periodic[k] {
+                    format!("a periodic axis needs at least {needed} (its ghost layers wrap)")
+                } else {
+                    format!("an open axis needs at least {needed} (the WENO5 stencil)")
+                };
+                return Err(Invalid::new(
+                    "grid.dx",
+                    num(dx),
+                    format!("leaves {n} cells across {key} = {} m; {why}", num(length)),
+                ));
+            }
         }
         Ok(())
     }

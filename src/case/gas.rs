@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize, Serializer};
 use super::common::{GasProperties, Numerics, NumericsModel, require_steps_or_end};
 use super::keys::{Absent, Field};
 use super::{Invalid, Validate, require_positive};
-use crate::gas::MIN_CELLS;
+use crate::gas::{MIN_CELLS, MIN_CELLS_PERIODIC, min_cells};
 
 /// A complete gas case; every table has the documented defaults (Sod's shock tube in air).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -373,13 +373,6 @@ impl GridSpec {
                 "must be an integer (1D) or an array of 2 or 3 integers",
             ));
         }
-        if let Some(n) = cells.iter().find(|&&n| n < MIN_CELLS) {
-            return Err(Invalid::new(
-                "grid.cells",
-                n,
-                format!("each axis needs at least {MIN_CELLS} cells (the WENO5 stencil)"),
-            ));
-        }
         let d = cells.len();
         for (key, values) in [
             ("grid.length", &self.length.0),
@@ -461,6 +454,27 @@ impl PorositySpec {
     }
 }
 
+impl GasCase {
+    /// Each axis holds [`min_cells`] cells: [`MIN_CELLS_PERIODIC`] where periodic, else
+    /// [`MIN_CELLS`].
+    fn validate_cell_counts(&self) -> Result<(), Invalid> {
+        for (k, &n) in self.grid.cells.0.iter().enumerate() {
+            let periodic = self.boundary.axis(k).0 == BoundaryKind::Periodic;
+            if n < min_cells(periodic) {
+                return Err(Invalid::new(
+                    "grid.cells",
+                    n,
+                    format!(
+                        "each axis needs at least {MIN_CELLS} cells (the WENO5 stencil), a \
+                         periodic one {MIN_CELLS_PERIODIC} (its ghost layers wrap)"
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
 impl BoundarySpec {
     /// The checks of the faces of the first `d` axes.
     fn validate(&self, d: usize) -> Result<(), Invalid> {
@@ -493,6 +507,7 @@ impl Validate for GasCase {
         self.initial.validate()?;
         self.porosity.validate()?;
         self.boundary.validate(self.dimension())?;
+        self.validate_cell_counts()?;
         self.numerics.validate_gas()?;
         require_steps_or_end(self.time.steps, self.time.t_end)?;
         let t_end = self.time.t_end;

@@ -28,6 +28,6 @@ pub use numerics::{Numerics, ReconstructionKind, RiemannKind, Scales};
 pub use porosity::Porosity;
 pub use profile::Profile;
 pub use reference::Reference;
-pub use solver::{MIN_CELLS, NonPhysical, Outflow, Solver, Totals};
+pub use solver::{MIN_CELLS, MIN_CELLS_PERIODIC, NonPhysical, Outflow, Solver, Totals, min_cells};
 pub use sources::Sources;
 pub use state::{Fields, PrimitiveFields};

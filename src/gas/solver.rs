@@ -14,8 +14,25 @@ use super::sources::Sources;
 use super::state::{Fields, PrimitiveFields};
 use super::sweep::{Ctx, Sweeper, Update, physical};
 
-/// Fewest cells per axis: the WENO5 stencil spans five cells.
+/// Fewest cells along an open axis (transmissive, reflective, inflow): the WENO5 stencil
+/// spans five cells.
 pub const MIN_CELLS: usize = 5;
+
+/// Fewest cells along a periodic axis: the ghost fill copies interior cell n − g into lower
+/// ghost layer g and cell g − 1 into upper layer g, g = 1..=[`GHOST`], so n ≥ GHOST. A face's WENO5
+/// stencil reads at most GHOST cells on each side, and on a periodic axis those are the true
+/// periodic neighbours, so three cells give the same fluxes as any wider periodic span
+/// carrying the same data (docs/physics.md §3.1).
+pub const MIN_CELLS_PERIODIC: usize = GHOST;
+
+/// Fewest cells an axis needs: [`MIN_CELLS_PERIODIC`] if it is periodic, else [`MIN_CELLS`].
+pub const fn min_cells(periodic: bool) -> usize {
+    if periodic {
+        MIN_CELLS_PERIODIC
+    } else {
+        MIN_CELLS
+    }
+}
 
 /// A step produced a non-physical state: where and when, and the state found there.
 #[derive(Debug, Clone, PartialEq)]
@@ -110,7 +127,8 @@ impl<const D: usize> Solver<D> {
     /// A solver with the gas in state `initial(x)` at every cell centre x; an error if that
     /// state is not physical somewhere.
     ///
-    /// The grid must have at least [`MIN_CELLS`] cells per axis (the case layer checks this).
+    /// Every axis should have at least [`min_cells`] cells (the case layer checks this); one
+    /// with fewer than [`GHOST`], which the ghost fill would read past, panics here.
     pub fn new(
         grid: Grid<D>,
         gas: IdealGas,
@@ -120,6 +138,12 @@ impl<const D: usize> Solver<D> {
         scales: Scales,
         initial: impl Fn([f64; D]) -> Primitive<D>,
     ) -> Result<Self, NonPhysical> {
+        for (k, &n) in grid.cells.iter().enumerate() {
+            assert!(
+                n >= GHOST,
+                "axis {k} has {n} cells; the ghost fill copies up to {GHOST} of them"
+            );
+        }
         let law = Euler { gas };
         let len = grid.padded_len();
         let mut state = Fields::zeros(len);
