@@ -35,7 +35,7 @@ pub fn write<const D: usize>(
         domain.wrap(x);
     }
     let profile = Profile::along_x(&wrapped, domain, bin);
-    let phi_local = local_fraction(&position, &diameter, domain, &profile);
+    let phi_local = local_fraction(&position, &diameter, domain);
     let point =
         |x: &[f64; D]| -> [f64; 3] { std::array::from_fn(|k| if k < D { x[k] } else { 0.0 }) };
     let velocity: Vec<[f64; 3]> = order

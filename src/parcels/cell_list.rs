@@ -128,6 +128,51 @@ impl<const D: usize> CellGrid<D> {
         }
     }
 
+    /// Integer cell coordinate of `x` along axis `k`, not clamped (negative or ≥ the cell
+    /// count outside the grid).
+    #[inline]
+    pub fn cell_coordinate(&self, k: usize, x: f64) -> isize {
+        ((x - self.low[k]) * self.inverse_size[k]).floor() as isize
+    }
+
+    /// Calls `f(cell, shift)` for every cell with integer coordinates in `lo..=hi` on each
+    /// axis. Coordinates past the grid wrap on a periodic axis, `shift` being that image's
+    /// offset (m) to add to the cell's positions, and are skipped on the others; each
+    /// (cell, image) pair appears once.
+    pub fn for_each_cell_in(
+        &self,
+        lo: [isize; D],
+        hi: [isize; D],
+        mut f: impl FnMut(usize, [f64; D]),
+    ) {
+        let mut lo = lo;
+        let mut hi = hi;
+        for k in 0..D {
+            if !self.periodic[k] {
+                lo[k] = lo[k].max(0);
+                hi[k] = hi[k].min(self.cells[k] as isize - 1);
+            }
+            if hi[k] < lo[k] {
+                return;
+            }
+        }
+        let span: [usize; D] = std::array::from_fn(|k| (hi[k] - lo[k] + 1) as usize);
+        let total: usize = span.iter().product();
+        for combination in 0..total {
+            let mut rest = combination;
+            let mut coordinates = [0; D];
+            let mut shift = [0.0; D];
+            for k in 0..D {
+                let c = lo[k] + (rest % span[k]) as isize;
+                rest /= span[k];
+                let n = self.cells[k] as isize;
+                coordinates[k] = c.rem_euclid(n) as usize;
+                shift[k] = c.div_euclid(n) as f64 * self.length[k];
+            }
+            f(self.index(&coordinates), shift);
+        }
+    }
+
     /// Counting sort of positions by cell: returns `start` (cell c holds sorted entries
     /// `start[c]..start[c+1]`) and `order` (sorted entry k is position `order[k]`).
     /// Stable: within a cell, parcels keep their storage order.

@@ -19,6 +19,7 @@ pub mod setup;
 pub mod store;
 pub mod verlet;
 pub mod voronoi;
+pub mod voronoi3d;
 
 pub use boundary::{Domain, Wall};
 pub use cell_list::{CellGrid, NeighbourList};

@@ -2,7 +2,7 @@
 
 use super::boundary::Domain;
 use super::store::{Parcels, contact_measure};
-use super::voronoi;
+use super::{voronoi, voronoi3d};
 
 /// Profiles in bins of equal width along x, parcels binned by centre (so Σ φ·bin
 /// measure is exactly the total solid measure: the profile conserves mass).
@@ -51,33 +51,33 @@ impl Profile {
     }
 }
 
-/// φ_local per parcel: the radical Voronoi fraction in 2D; in 3D (no tessellation yet)
-/// the span-averaged fraction of the parcel's profile bin.
+/// φ_local per parcel: its solid measure over its radical (Laguerre) Voronoi cell, the
+/// disc area over the polygon in 2D ([`voronoi`]), the sphere volume over the polyhedron in
+/// 3D ([`voronoi3d`]) (docs/physics.md §3.2). The cells tile the box, walls and periodic
+/// axes included, so the cell-volume-weighted mean of φ_local is the box's fraction.
 pub fn local_fraction<const D: usize>(
     position: &[[f64; D]],
     diameter: &[f64],
     domain: &Domain<D>,
-    profile: &Profile,
 ) -> Vec<f64> {
+    const { assert!(D == 2 || D == 3, "parcels are discs (2D) or spheres (3D)") };
+    /// The first `N` axes of a `D`-dimensional box (the same box when N = D).
+    fn axes<const D: usize, const N: usize>(domain: &Domain<D>) -> Domain<N> {
+        Domain::<N> {
+            low: std::array::from_fn(|k| domain.low[k]),
+            high: std::array::from_fn(|k| domain.high[k]),
+            periodic: std::array::from_fn(|k| domain.periodic[k]),
+            walls: Vec::new(),
+        }
+    }
     if D == 2 {
         let planar: Vec<[f64; 2]> = position.iter().map(|x| [x[0], x[1]]).collect();
-        let plane = Domain::<2> {
-            low: [domain.low[0], domain.low[1]],
-            high: [domain.high[0], domain.high[1]],
-            periodic: [domain.periodic[0], domain.periodic[1]],
-            walls: Vec::new(),
-        };
-        return voronoi::local_volume_fraction(&planar, diameter, &plane);
+        voronoi::local_volume_fraction(&planar, diameter, &axes::<D, 2>(domain))
+    } else {
+        let spatial: Vec<[f64; 3]> = position
+            .iter()
+            .map(|x| std::array::from_fn(|k| x[k]))
+            .collect();
+        voronoi3d::local_volume_fraction(&spatial, diameter, &axes::<D, 3>(domain))
     }
-    let width = profile
-        .x
-        .get(1)
-        .map_or(domain.length(0), |x1| x1 - profile.x[0]);
-    position
-        .iter()
-        .map(|x| {
-            let b = ((x[0] - domain.low[0]) / width).floor().max(0.0) as usize;
-            profile.phi[b.min(profile.phi.len() - 1)]
-        })
-        .collect()
 }
