@@ -15,8 +15,17 @@ use crate::theory;
 /// near 0.84 (SPEC §1); the radius expansion reaches 0.8375 with overlaps below 1 % (so
 /// Table 1's φ0 = 0.625 and 0.65, 2D 0.8421 and 0.8561, cannot be packed in 2D).
 pub const PHI_MAX_2D: f64 = 0.84;
-/// Highest 3D volume fraction a packing is attempted at (random close packing ≈ 0.64).
+/// Highest 3D volume fraction a packing is attempted at with overlaps of 1 %: frictionless
+/// spheres of diameters uniform in [0.4, 0.75] mm jam near random close packing, the
+/// radius expansion stalling at 0.641 (docs/physics.md §3.2).
 pub const PHI_MAX_3D: f64 = 0.64;
+/// Highest 3D volume fraction at all, packed compressed: above [`PHI_MAX_3D`] the spheres
+/// must overlap more, `packing.max_overlap` ≥ [`COMPRESSED_OVERLAP`] (Table 1's densest
+/// φ0 = 0.65 packs with overlaps up to 2.4 % at a tolerance of 3 %).
+pub const PHI_MAX_3D_COMPRESSED: f64 = 0.65;
+/// Smallest `packing.max_overlap` that packs 3D targets above [`PHI_MAX_3D`] (0.65 reaches
+/// its target at 2 %, its largest overlap at the limit).
+pub const COMPRESSED_OVERLAP: f64 = 0.02;
 /// A box must be at least this many largest diameters long on every axis (periodic images
 /// must be unambiguous and a column must hold parcels).
 pub const MIN_EXTENT_IN_D_MAX: f64 = 3.0;
@@ -201,26 +210,30 @@ impl<M: ColumnModel> Column<M> {
         self.span.iter().try_for_each(|&s| check("column.span", s))
     }
 
-    /// The packing target is one the radius expansion can reach.
-    fn validate_target(&self) -> Result<(), Invalid> {
-        let (limit, what) = if self.dimension == 2 {
-            (
-                PHI_MAX_2D,
-                "frictionless polydisperse discs jam near 0.84 (2D area fraction)",
-            )
-        } else {
-            (PHI_MAX_3D, "random close packing of spheres is about 0.64")
-        };
+    /// The packing target is one the radius expansion can reach with overlaps up to
+    /// `max_overlap` (relative to the smaller diameter).
+    fn validate_target(&self, max_overlap: f64) -> Result<(), Invalid> {
         let target = self.phi_target();
-        if target > limit {
-            let (key, value) = self.target_key();
-            return Err(Invalid::new(
-                key,
-                value,
-                format!(
+        let (key, value) = self.target_key();
+        let refuse = |allowed: String| Err(Invalid::new(key, value, allowed));
+        if self.dimension == 2 {
+            if target > PHI_MAX_2D {
+                return refuse(format!(
                     "packing target {target:.4} is above what the packing can reach \
-                     ({limit}): {what}"
-                ),
+                     ({PHI_MAX_2D}): frictionless polydisperse discs jam near 0.84 (2D area \
+                     fraction)"
+                ));
+            }
+        } else if target > PHI_MAX_3D_COMPRESSED {
+            return refuse(format!(
+                "packing target {target:.4} is above what the packing can reach \
+                 ({PHI_MAX_3D_COMPRESSED}): frictionless spheres jam near random close packing"
+            ));
+        } else if target > PHI_MAX_3D && max_overlap < COMPRESSED_OVERLAP {
+            return refuse(format!(
+                "packing target {target:.4} is above the {PHI_MAX_3D} where spheres jam with \
+                 overlaps of packing.max_overlap = {max_overlap}: set packing.max_overlap to at \
+                 least {COMPRESSED_OVERLAP} (a compressed bed) or lower the target"
             ));
         }
         Ok(())
@@ -401,7 +414,7 @@ impl<M: ColumnModel + NumericsModel> Bed<'_, M> {
     pub(super) fn validate(&self, packed: bool) -> Result<(), Invalid> {
         self.column.validate()?;
         if packed {
-            self.column.validate_target()?;
+            self.column.validate_target(self.packing.max_overlap)?;
         }
         self.parcels.validate(self.column.dimension)?;
         self.contact.validate()?;
