@@ -96,12 +96,17 @@ pub struct Solver<const D: usize> {
 /// Redos of a stage with first-order faces around troubled cells before a step gives up.
 pub const MAX_RETRIES: usize = 4;
 
-/// Mass and energy leaving through the domain's faces per unit time (kg/s, W; per unit span
-/// in 1D/2D) in one right-hand-side evaluation, or integrated over time.
+/// Mass, momentum and energy leaving through the domain's faces per unit time (kg/s, N, W;
+/// per unit span in 1D/2D) in one right-hand-side evaluation, or integrated over time.
+///
+/// The momentum is the face flux ε(ρu u_n + P n): with the pressure, so at a reflective
+/// wall it is the force the gas exerts on the wall (the wall's impulse on the gas, negated).
 #[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Outflow {
     /// Net mass flux out of the box.
     pub mass: f64,
+    /// Net momentum flux out of the box per axis (x, y, z; unused axes 0).
+    pub momentum: [f64; 3],
     /// Net energy flux out of the box.
     pub energy: f64,
 }
@@ -333,16 +338,22 @@ impl<const D: usize> Solver<D> {
         }
         std::mem::swap(&mut self.state, &mut self.stage);
         for (stage, o) in SSP_RK3.iter().zip(&stage_outflow) {
-            self.outflow.mass += dt * stage.flux_weight * o.mass;
-            self.outflow.energy += dt * stage.flux_weight * o.energy;
+            let w = dt * stage.flux_weight;
+            self.outflow.mass += w * o.mass;
+            for (total, m) in self.outflow.momentum.iter_mut().zip(&o.momentum) {
+                *total += w * m;
+            }
+            self.outflow.energy += w * o.energy;
         }
         self.t += dt;
         self.steps += 1;
         Ok(())
     }
 
-    /// Mass (kg) and energy (J) that have left through the boundaries since the start (per
-    /// unit span in 1D/2D): the totals now plus this equal the initial totals, to round-off.
+    /// Mass (kg), momentum (N s) and energy (J) that have left through the boundaries since
+    /// the start (per unit span in 1D/2D): for mass and energy, the totals now plus this
+    /// equal the initial totals to round-off; momentum also changes by the sources (the
+    /// nozzling P∇ε and the exchange).
     pub fn boundary_outflow(&self) -> Outflow {
         self.outflow
     }

@@ -30,8 +30,8 @@ use super::setup;
 pub const FILE: &str = "checkpoint.bin";
 
 /// Format version of the payload: bump it whenever a saved state type changes (version 1
-/// was the hand-written encoding).
-const VERSION: u32 = 2;
+/// was the hand-written encoding; 3 added the gas's momentum outflow).
+const VERSION: u32 = 3;
 
 /// Measured quantities of the initial bed (fixed at t = 0, kept across restarts).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -173,7 +173,7 @@ mod tests {
     use crate::parcels::{ContactLaw, Domain, Parcels, Simulation};
 
     /// [`VERSION`] and the FNV-1a of the payload of [`tiny_payload`] in that version.
-    const LAYOUT: (u32, u64) = (2, 0xddec_7efb_7ec9_3546);
+    const LAYOUT: (u32, u64) = (3, 0x8749_8a11_e661_f4df);
 
     /// A payload with every saved type in it, each field a different value.
     fn tiny_payload() -> (CoupledState<2>, DriverState) {
@@ -191,6 +191,7 @@ mod tests {
             steps: 300,
             outflow: Outflow {
                 mass: 1e-6,
+                momentum: [3e-4, -5e-5, 0.0],
                 energy: -2e-3,
             },
             conserved,

@@ -277,6 +277,7 @@ impl<const D: usize> Sweeper<D> {
             .iter()
             .fold(Outflow::default(), |s, o| Outflow {
                 mass: s.mass + o.mass,
+                momentum: std::array::from_fn(|k| s.momentum[k] + o.momentum[k]),
                 energy: s.energy + o.energy,
             })
     }
@@ -381,6 +382,9 @@ impl Outflow {
     fn add<const D: usize>(&mut self, flux: &Fields<D>, faces: Range<usize>, sign: f64) {
         let sum = |v: &[f64]| v[faces.clone()].iter().sum::<f64>();
         self.mass += sign * sum(&flux.mass);
+        for (total, m) in self.momentum.iter_mut().zip(&flux.momentum) {
+            *total += sign * sum(m);
+        }
         self.energy += sign * sum(&flux.energy);
     }
 }
