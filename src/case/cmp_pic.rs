@@ -146,6 +146,10 @@ pub struct Coupling {
     pub min_porosity: f64,
     /// Hold the parcels fixed (a rigid bed): no DEM, the gas still feels their drag.
     pub frozen_bed: bool,
+    /// `coupling.conservative`: the parcels take exactly what the gas gives up, cell by
+    /// cell (drag scaled per parcel, the face form of the pressure force, docs/physics.md
+    /// §3.3); `false` is the earlier, non-conservative exchange, kept for comparison.
+    pub conservative: bool,
 }
 
 impl Default for Coupling {
@@ -159,6 +163,7 @@ impl Default for Coupling {
             pressure_gradient: true,
             min_porosity: 0.1,
             frozen_bed: false,
+            conservative: true,
         }
     }
 }

@@ -1,5 +1,5 @@
 //! CMP-PIC (docs/physics.md §3.3-3.5): the coupling kernels (cloud-in-cell weights, drag laws, the
-//! pressure gradient), the coupled stepper that drives the gas solver and the DEM, the
+//! pressure gradient and its conservative face form), the coupled stepper that drives the gas solver and the DEM, the
 //! shock-tube set-up, its diagnostics and the `model = "cmp-pic"` driver.
 //!
 //! The one place where [`crate::gas`] and [`crate::parcels`] meet: neither imports the
@@ -9,9 +9,12 @@ pub mod cic;
 pub mod diagnostics;
 pub mod drag;
 pub mod gradient;
+pub mod pressure;
 pub mod stepper;
 
 pub use cic::{Stencil, smooth};
 pub use drag::{DiFeliceErgun, DragInput, DragKind, DragLaw, Gidaspow, Stokes};
 pub use gradient::central_gradient;
-pub use stepper::{CoupledSimulation, CouplingOptions, PorosityMap, StepError};
+pub use stepper::{
+    CoupledSimulation, CouplingOptions, MomentumAccount, MomentumBudget, PorosityMap, StepError,
+};

@@ -6,8 +6,12 @@
 //! parcel moves a few µm of a mm-sized cell); the slip in the drag acceleration
 //! D_i (ū_f,i − u_i) follows the parcel's velocity at every DEM kick. Each kick's impulse
 //! J_i = m_i τ D_i (ū_f,i − u_i) and work J_i·(u_before + u_after)/2 are summed per
-//! parcel and deposited to the gas with the same stencil: total momentum and energy of gas
-//! plus parcels are conserved to round-off (3D, or 2D with the identity map).
+//! parcel and deposited to the gas with the same stencil. With `conservative` (the default)
+//! each parcel's drag is scaled by σ_i = Σ_c w_ic s_c, s_c what the gas gives up per unit of
+//! deposited impulse, and the pressure force is the face form of [`super::pressure`]: then
+//! what the parcels gain is, cell by cell, what the gas loses, in any geometry and with the
+//! Eq. 21 map, and the momentum budget of [`CoupledSimulation::momentum_budget`] closes to
+//! round-off.
 
 // Vector components are written `for k in 0..D` across several arrays at once, the way
 // the equations read (as in `parcels`).
@@ -17,6 +21,7 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
+use serde_with::{As, Same};
 
 use crate::gas::state::SolverState;
 use crate::gas::{Grid, NonPhysical, Solver, Sources};
@@ -27,6 +32,7 @@ use crate::theory;
 use super::cic::{Stencil, smooth};
 use super::drag::{DragInput, DragKind, DragLaw, momentum_coefficient};
 use super::gradient::central_gradient;
+use super::pressure::face_force;
 
 /// How the deposited solid fraction becomes the gas's porosity.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -81,6 +87,10 @@ pub struct CouplingOptions {
     pub particle_density: f64,
     /// Largest DEM step (s): a gas step is split into ⌈Δt_gas / this⌉ equal sub-steps.
     pub dem_dt: f64,
+    /// The conservative exchange of docs/physics.md §3.3 (`coupling.conservative`): drag
+    /// scaled per parcel by σ_i, the face form of the pressure force, the nozzling frozen at
+    /// tⁿ; off, the earlier scheme (drag unscaled, −∇P/ρ_p by central differences).
+    pub conservative: bool,
 }
 
 /// What a parcel carries through one gas step (indexed by parcel id).
@@ -98,6 +108,13 @@ struct Frozen<const D: usize> {
     work: f64,
     /// Σ of this step's pressure-gradient work (J).
     pressure_work: f64,
+    /// σ_i: the factor of the drag acceleration and work on the parcel (1 unless conservative).
+    scale: f64,
+    /// Σ of this step's pressure-gradient impulses (N s).
+    pressure_impulse: [f64; D],
+    /// Σ of this step's contact and wall impulses (N s; summed over parcels the pairs
+    /// cancel, leaving the walls').
+    contact_impulse: [f64; D],
 }
 
 impl<const D: usize> Default for Frozen<D> {
@@ -109,6 +126,9 @@ impl<const D: usize> Default for Frozen<D> {
             impulse: [0.0; D],
             work: 0.0,
             pressure_work: 0.0,
+            scale: 1.0,
+            pressure_impulse: [0.0; D],
+            contact_impulse: [0.0; D],
         }
     }
 }
@@ -116,12 +136,83 @@ impl<const D: usize> Default for Frozen<D> {
 /// Cumulative energy transfers since t = 0 (J; per unit depth × the equivalent depth in 2D).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct EnergyTransfers {
-    /// Work of the drag on the parcels (the gas loses it).
+    /// Work of the drag on the parcels.
     pub drag_work: f64,
-    /// Work of −∇P/ρ_p on the parcels.
+    /// Work of the pressure force on the parcels.
     pub pressure_work: f64,
-    /// Energy the nozzling term added to the gas (paper's form or pdv), at tⁿ pressures.
+    /// Energy the nozzling term added to the gas (paper's form or pdv), at tⁿ pressures
+    /// (exact when conservative: the gas then takes it frozen at tⁿ).
     pub nozzling: f64,
+    /// Drag work the gas gave up (its exchange source; equals `drag_work` when conservative).
+    pub drag_work_from_gas: f64,
+}
+
+/// Cumulative momentum transfers since t = 0 and the momenta at t = 0 (N s per axis; 2D gas
+/// terms per unit depth × the equivalent depth).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct MomentumAccount<const D: usize> {
+    /// Gas momentum at t = 0.
+    #[serde(with = "As::<[Same; D]>")]
+    pub gas_start: [f64; D],
+    /// Parcel momentum at t = 0.
+    #[serde(with = "As::<[Same; D]>")]
+    pub parcels_start: [f64; D],
+    /// Drag impulse the parcels received.
+    #[serde(with = "As::<[Same; D]>")]
+    pub drag_on_parcels: [f64; D],
+    /// Drag impulse the gas gave up (its exchange source).
+    #[serde(with = "As::<[Same; D]>")]
+    pub drag_from_gas: [f64; D],
+    /// Pressure impulse on the parcels.
+    #[serde(with = "As::<[Same; D]>")]
+    pub pressure_on_parcels: [f64; D],
+    /// Impulse of the nozzling P∇ε on the gas, at tⁿ pressures (exact when conservative).
+    #[serde(with = "As::<[Same; D]>")]
+    pub nozzling_to_gas: [f64; D],
+    /// Pressure impulse on the solid through the ends of the box: ∓A (1 − ε_f) P at the end
+    /// faces ([`face_force`]).
+    #[serde(with = "As::<[Same; D]>")]
+    pub solid_through_ends: [f64; D],
+    /// Impulse of the parcels' walls on the parcels (for a frozen bed: of what holds it).
+    #[serde(with = "As::<[Same; D]>")]
+    pub walls: [f64; D],
+}
+
+impl<const D: usize> Default for MomentumAccount<D> {
+    fn default() -> Self {
+        Self {
+            gas_start: [0.0; D],
+            parcels_start: [0.0; D],
+            drag_on_parcels: [0.0; D],
+            drag_from_gas: [0.0; D],
+            pressure_on_parcels: [0.0; D],
+            nozzling_to_gas: [0.0; D],
+            solid_through_ends: [0.0; D],
+            walls: [0.0; D],
+        }
+    }
+}
+
+/// The momentum budget of a run since t = 0 (N s per axis, the parcels' units).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MomentumBudget<const D: usize> {
+    /// Change of the gas's momentum.
+    pub gas_change: [f64; D],
+    /// Change of the parcels' momentum.
+    pub parcel_change: [f64; D],
+    /// Momentum the gas carried out through the boundary faces (flux with its pressure; at a
+    /// reflective wall, the force on the wall).
+    pub gas_outflow: [f64; D],
+    /// See [`MomentumAccount::solid_through_ends`].
+    pub solid_through_ends: [f64; D],
+    /// See [`MomentumAccount::walls`].
+    pub walls: [f64; D],
+    /// gas change + parcel change + gas outflow − solid through ends − walls: zero to
+    /// round-off when the exchange is conservative.
+    pub residual: [f64; D],
+    /// |residual| / (|gas outflow| + |solid through ends| + |walls|), per axis (0 when nothing
+    /// crossed).
+    pub rel_error: [f64; D],
 }
 
 /// Wall-clock seconds spent in each part of the coupled step since the start.
@@ -173,6 +264,32 @@ fn follow_order<const D: usize>(
     ids.copy_from_slice(new_ids);
 }
 
+/// One parcel at one evaluation used over `tau`: adds σ D (ū_f − u) + the pressure
+/// acceleration to `a` (which holds the contact part) and sums the impulses and work. The
+/// impulse summed for the gas is the unscaled m τ D (ū_f − u); the parcel takes σ times it.
+#[inline(always)]
+fn kick<const D: usize>(f: &mut Frozen<D>, a: &mut [f64; D], v: [f64; D], m: f64, tau: f64) {
+    let mut impulse = [0.0; D];
+    for k in 0..D {
+        f.contact_impulse[k] += m * tau * a[k];
+        let drag = f.drag_rate * (f.gas_velocity[k] - v[k]);
+        a[k] += f.scale * drag + f.pressure_acceleration[k];
+        impulse[k] = m * tau * drag;
+    }
+    let mut work = 0.0;
+    let mut pressure_work = 0.0;
+    for k in 0..D {
+        let mean = v[k] + 0.5 * tau * a[k];
+        let pressure_impulse = m * tau * f.pressure_acceleration[k];
+        work += impulse[k] * mean;
+        pressure_work += pressure_impulse * mean;
+        f.impulse[k] += impulse[k];
+        f.pressure_impulse[k] += pressure_impulse;
+    }
+    f.work += work;
+    f.pressure_work += pressure_work;
+}
+
 impl<const D: usize> ExternalAcceleration<D> for Kicks<'_, D> {
     fn add(&mut self, parcels: &Parcels<D>, _time: f64, acceleration: &mut [[f64; D]]) {
         // Evaluation j is used by the kicks that follow it: h/2 for the first and the last
@@ -193,24 +310,13 @@ impl<const D: usize> ExternalAcceleration<D> for Kicks<'_, D> {
             .for_each(|(chunk, (accelerations, frozen))| {
                 let start = chunk * KICK_CHUNK;
                 for (j, (a, f)) in accelerations.iter_mut().zip(frozen).enumerate() {
-                    let v = parcels.velocity[start + j];
-                    let m = parcels.mass[start + j];
-                    let mut impulse = [0.0; D];
-                    for k in 0..D {
-                        let drag = f.drag_rate * (f.gas_velocity[k] - v[k]);
-                        a[k] += drag + f.pressure_acceleration[k];
-                        impulse[k] = m * tau * drag;
-                    }
-                    let mut work = 0.0;
-                    let mut pressure_work = 0.0;
-                    for k in 0..D {
-                        let mean = v[k] + 0.5 * tau * a[k];
-                        work += impulse[k] * mean;
-                        pressure_work += m * tau * f.pressure_acceleration[k] * mean;
-                        f.impulse[k] += impulse[k];
-                    }
-                    f.work += work;
-                    f.pressure_work += pressure_work;
+                    kick(
+                        f,
+                        a,
+                        parcels.velocity[start + j],
+                        parcels.mass[start + j],
+                        tau,
+                    );
                 }
             });
     }
@@ -239,19 +345,30 @@ pub struct CoupledSimulation<const D: usize> {
     stencils: Vec<Stencil>,
     /// Parcel ids in the order of `frozen`.
     frozen_ids: Vec<u32>,
+    /// −∇P at cell centres (earlier scheme), or the parcels' pressure acceleration per cell
+    /// (conservative: the face form over the smoothed mass, smoothed back).
     gradient: [Vec<f64>; D],
+    /// s_c: what the gas gives up per unit of impulse deposited in cell c (conservative).
+    drag_scale: Vec<f64>,
+    /// The parcel mass smoothed as the solid fraction is (conservative pressure force).
+    smoothed_mass: Vec<f64>,
+    /// Force on the solid through the ends at tⁿ (N; [`face_force`]).
+    ends_force: [f64; D],
     scratch: Vec<f64>,
     transfers: EnergyTransfers,
+    momentum: MomentumAccount<D>,
     timing: Timing,
 }
 
 /// What a checkpoint keeps of the coupling itself, besides the gas and the parcels.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct CouplingState {
+pub struct CouplingState<const D: usize> {
     /// See [`CoupledSimulation::depth`] (fixed at t = 0 from the initial porosity).
     pub depth: f64,
     /// See [`CoupledSimulation::transfers`].
     pub transfers: EnergyTransfers,
+    /// See [`CoupledSimulation::momentum_account`].
+    pub momentum: MomentumAccount<D>,
     /// See [`CoupledSimulation::timing`].
     pub timing: Timing,
 }
@@ -268,7 +385,7 @@ pub struct CoupledState<const D: usize> {
     /// The DEM's (see [`Simulation`] for what it leaves out).
     pub dem: Simulation<D>,
     /// The coupling's own.
-    pub coupling: CouplingState,
+    pub coupling: CouplingState<D>,
 }
 
 /// Why a coupled run could not continue from a [`CoupledState`].
@@ -313,8 +430,12 @@ impl<const D: usize> CoupledSimulation<D> {
             stencils: vec![Stencil::default(); n],
             frozen_ids,
             gradient: std::array::from_fn(|_| vec![0.0; len]),
+            drag_scale: vec![0.0; len],
+            smoothed_mass: vec![0.0; len],
+            ends_force: [0.0; D],
             scratch: Vec::new(),
             transfers: EnergyTransfers::default(),
+            momentum: MomentumAccount::default(),
             timing: Timing::default(),
         }
     }
@@ -343,6 +464,8 @@ impl<const D: usize> CoupledSimulation<D> {
                 sim.depth = mass / (options.particle_density * solid_volume);
             }
         }
+        sim.momentum.gas_start = sim.gas_momentum();
+        sim.momentum.parcels_start = sim.dem.parcels.momentum();
         Ok(sim)
     }
 
@@ -384,6 +507,42 @@ impl<const D: usize> CoupledSimulation<D> {
     /// Cumulative energy transfers.
     pub fn transfers(&self) -> EnergyTransfers {
         self.transfers
+    }
+
+    /// Cumulative momentum transfers and the momenta at t = 0.
+    pub fn momentum_account(&self) -> MomentumAccount<D> {
+        self.momentum
+    }
+
+    /// Where the momentum went since t = 0: gas, parcels, what crossed the boundaries.
+    pub fn momentum_budget(&self) -> MomentumBudget<D> {
+        let a = &self.momentum;
+        let gas = self.gas_momentum();
+        let parcels = self.dem.parcels.momentum();
+        let outflow = self.gas.boundary_outflow().momentum;
+        let mut b = MomentumBudget {
+            gas_change: [0.0; D],
+            parcel_change: [0.0; D],
+            gas_outflow: std::array::from_fn(|k| outflow[k] * self.depth),
+            solid_through_ends: a.solid_through_ends,
+            walls: a.walls,
+            residual: [0.0; D],
+            rel_error: [0.0; D],
+        };
+        for k in 0..D {
+            b.gas_change[k] = gas[k] - a.gas_start[k];
+            b.parcel_change[k] = parcels[k] - a.parcels_start[k];
+            b.residual[k] = b.gas_change[k] + b.parcel_change[k] + b.gas_outflow[k]
+                - b.solid_through_ends[k]
+                - b.walls[k];
+            let crossed = b.gas_outflow[k].abs() + b.solid_through_ends[k].abs() + b.walls[k].abs();
+            b.rel_error[k] = if crossed > 0.0 {
+                b.residual[k].abs() / crossed
+            } else {
+                0.0
+            };
+        }
+        b
     }
 
     /// Total x-momentum of the gas, in the parcels' units (kg m/s).
@@ -430,15 +589,70 @@ impl<const D: usize> CoupledSimulation<D> {
         eps
     }
 
-    /// Freezes each parcel's gas state, drag rate and pressure-gradient acceleration at tⁿ
-    /// and returns the drag time-step limit 0.5 min_c ε_c ρ_f,c / β_c (∞ without parcels).
+    /// The per-cell fields the parcels interpolate at tⁿ: −∇P by central differences (the
+    /// earlier scheme) or, when conservative, the face-form pressure acceleration
+    /// S[F_c / (S M)_c] (S the smoothing passes, its own transpose) and the drag scale s_c;
+    /// and the force on the solid through the ends.
+    fn cell_fields(&mut self) {
+        let grid = self.gas.grid();
+        let prim = self.gas.primitives();
+        let porosity = self.gas.porosity();
+        let o = &self.options;
+        self.smoothed_mass.clone_from(&self.parcel_mass);
+        for _ in 0..o.smoothing {
+            smooth(
+                grid,
+                self.periodic,
+                &mut self.smoothed_mass,
+                &mut self.scratch,
+            );
+        }
+        let mass = &self.smoothed_mass;
+        let force = &mut self.gradient;
+        let ends = face_force(
+            grid,
+            self.periodic,
+            &prim.p,
+            &porosity.eps,
+            mass,
+            self.depth,
+            force,
+        );
+        self.ends_force = if o.pressure_gradient { ends } else { [0.0; D] };
+        if !o.conservative {
+            if o.pressure_gradient {
+                central_gradient(grid, self.periodic, &prim.p, force);
+            }
+            return;
+        }
+        for g in force.iter_mut() {
+            for c in grid.interior_indices() {
+                g[c] = if mass[c] > 0.0 { g[c] / mass[c] } else { 0.0 };
+            }
+            for _ in 0..o.smoothing {
+                smooth(grid, self.periodic, g, &mut self.scratch);
+            }
+        }
+        // s_c: (1 − ε_c) ρ_p V_c D / M_c with the 2D normalisation (exchange_densities), else 1
+        let normalise = D == 2 && o.normalise;
+        let per_mass = o.particle_density * grid.cell_volume() * self.depth;
+        for c in grid.interior_indices() {
+            let m = self.parcel_mass[c];
+            self.drag_scale[c] = match (normalise, m > 0.0) {
+                (false, _) => 1.0,
+                (true, true) => (1.0 - porosity.eps[c]) * per_mass / m,
+                (true, false) => 0.0,
+            };
+        }
+    }
+
+    /// Freezes each parcel's gas state, drag rate, drag scale σ_i and pressure acceleration
+    /// at tⁿ and returns the drag time-step limit 0.5 min_c ε_c ρ_f,c / β_c (∞ without parcels).
     fn freeze(&mut self) -> f64 {
+        self.cell_fields();
         let grid = self.gas.grid();
         let prim = self.gas.primitives();
         let eps = &self.gas.porosity().eps;
-        if self.options.pressure_gradient {
-            central_gradient(grid, self.periodic, &prim.p, &mut self.gradient);
-        }
         let p = &self.dem.parcels;
         let o = &self.options;
         // Σ_i w m D per cell, for β_c
@@ -446,18 +660,21 @@ impl<const D: usize> CoupledSimulation<D> {
         rate_sum.clear();
         rate_sum.resize(grid.padded_len(), 0.0);
         for i in 0..p.len() {
-            let f = &mut self.frozen[i];
             let s = &self.stencils[i];
+            let mut f = Frozen::default();
             let mut slip2 = 0.0;
             for k in 0..D {
                 f.gas_velocity[k] = s.interpolate(&prim.u[k]);
                 let slip = f.gas_velocity[k] - p.velocity[i][k];
                 slip2 += slip * slip;
-                f.pressure_acceleration[k] = if o.pressure_gradient {
-                    -s.interpolate(&self.gradient[k]) / o.particle_density
-                } else {
-                    0.0
+                f.pressure_acceleration[k] = match (o.pressure_gradient, o.conservative) {
+                    (false, _) => 0.0,
+                    (true, true) => s.interpolate(&self.gradient[k]),
+                    (true, false) => -s.interpolate(&self.gradient[k]) / o.particle_density,
                 };
+            }
+            if o.conservative {
+                f.scale = s.interpolate(&self.drag_scale);
             }
             f.drag_rate = if o.drag {
                 o.drag_law.rate(&DragInput {
@@ -471,18 +688,24 @@ impl<const D: usize> CoupledSimulation<D> {
             } else {
                 0.0
             };
-            f.impulse = [0.0; D];
-            f.work = 0.0;
-            f.pressure_work = 0.0;
             s.deposit(rate_sum, p.mass[i] * f.drag_rate);
+            self.frozen[i] = f;
         }
+        self.drag_limit()
+    }
+
+    /// 0.5 min_c ε_c ρ_f,c / β_c with β_c = (1 − ε_c) ρ_p D̄_c from the Σ w m D in `scratch`.
+    fn drag_limit(&self) -> f64 {
+        let grid = self.gas.grid();
+        let rho = &self.gas.primitives().rho;
+        let eps = &self.gas.porosity().eps;
         let mut limit = f64::INFINITY;
         for c in grid.interior_indices() {
             if self.parcel_mass[c] > 0.0 {
-                let mean_rate = rate_sum[c] / self.parcel_mass[c];
-                let beta = momentum_coefficient(mean_rate, eps[c], o.particle_density);
+                let mean_rate = self.scratch[c] / self.parcel_mass[c];
+                let beta = momentum_coefficient(mean_rate, eps[c], self.options.particle_density);
                 if beta > 0.0 {
-                    limit = limit.min(0.5 * eps[c] * prim.rho[c] / beta);
+                    limit = limit.min(0.5 * eps[c] * rho[c] / beta);
                 }
             }
         }
@@ -569,11 +792,14 @@ impl<const D: usize> CoupledSimulation<D> {
     /// (2) DEM sub-cycles against the gas at tⁿ (a frozen bed only takes the drag impulse).
     fn advance_parcels(&mut self, dt: f64) -> Result<(), StepError> {
         if self.options.frozen_bed {
+            // what holds the bed takes the drag and the pressure force
             let p = &self.dem.parcels;
             for i in 0..p.len() {
                 let f = &mut self.frozen[i];
                 for k in 0..D {
                     f.impulse[k] = p.mass[i] * dt * f.drag_rate * f.gas_velocity[k];
+                    f.pressure_impulse[k] = p.mass[i] * dt * f.pressure_acceleration[k];
+                    f.contact_impulse[k] = -(f.scale * f.impulse[k] + f.pressure_impulse[k]);
                 }
             }
             return Ok(());
@@ -611,17 +837,8 @@ impl<const D: usize> CoupledSimulation<D> {
         {
             field.fill(0.0);
         }
-        let mut step_work = 0.0;
-        let mut step_pressure_work = 0.0;
-        for (f, s) in self.frozen.iter().zip(&self.stencils) {
-            for k in 0..D {
-                s.deposit(&mut sources.momentum[k], -f.impulse[k]);
-            }
-            s.deposit(&mut sources.energy, -f.work);
-            step_work += f.work;
-            step_pressure_work += f.pressure_work;
-        }
-        let mut nozzling = self.to_source_densities(&mut sources, &grid, dt);
+        self.deposit_impulses(&mut sources);
+        let mut nozzling = self.exchange_densities(&mut sources, &grid, dt);
         let inv_dt = 1.0 / dt;
         let eps_new = self.options.pdv.then(|| {
             let eps_new = self.deposit();
@@ -635,22 +852,51 @@ impl<const D: usize> CoupledSimulation<D> {
             }
             eps_new
         });
-        self.transfers.drag_work += step_work;
-        self.transfers.pressure_work += step_pressure_work;
         self.transfers.nozzling += nozzling * volume * dt * self.depth;
+        for k in 0..D {
+            self.momentum.solid_through_ends[k] += self.ends_force[k] * dt;
+        }
         *self.gas.sources_mut() = sources;
         eps_new
     }
 
+    /// Deposits each parcel's unscaled drag impulse and work, negated (the gas's share), with
+    /// its tⁿ stencil, and adds this step's impulses and work on the parcels to the totals.
+    fn deposit_impulses(&mut self, sources: &mut Sources<D>) {
+        let (mut drag, mut pressure, mut walls) = ([0.0; D], [0.0; D], [0.0; D]);
+        let (mut work, mut pressure_work) = (0.0, 0.0);
+        for (f, s) in self.frozen.iter().zip(&self.stencils) {
+            for k in 0..D {
+                s.deposit(&mut sources.momentum[k], -f.impulse[k]);
+                drag[k] += f.scale * f.impulse[k];
+                pressure[k] += f.pressure_impulse[k];
+                walls[k] += f.contact_impulse[k];
+            }
+            s.deposit(&mut sources.energy, -f.work);
+            work += f.scale * f.work;
+            pressure_work += f.pressure_work;
+        }
+        let m = &mut self.momentum;
+        for k in 0..D {
+            m.drag_on_parcels[k] += drag[k];
+            m.pressure_on_parcels[k] += pressure[k];
+            m.walls[k] += walls[k];
+        }
+        self.transfers.drag_work += work;
+        self.transfers.pressure_work += pressure_work;
+    }
+
     /// Turns the deposited impulses and work into rates per unit volume (the 2D
-    /// normalisation by (1 − ε)ρ_p/Σm, else 1/V_c) and, for the paper's nozzling form, sets
-    /// the cells' mean parcel velocity ū_p; returns Σ P ū_p·∇ε over the cells.
-    fn to_source_densities(&self, sources: &mut Sources<D>, grid: &Grid<D>, dt: f64) -> f64 {
+    /// normalisation by (1 − ε)ρ_p/Σm, else 1/V_c) and adds the nozzling terms at tⁿ
+    /// (conservative) or sets the cells' ū_p for the gas's own paper term; sums what the
+    /// gas gave up and the nozzling impulse; returns Σ P ū_p·∇ε over the cells.
+    fn exchange_densities(&mut self, sources: &mut Sources<D>, grid: &Grid<D>, dt: f64) -> f64 {
         let volume = grid.cell_volume();
         let normalise = D == 2 && self.options.normalise;
-        let rho_p = self.options.particle_density;
+        let (rho_p, conservative) = (self.options.particle_density, self.options.conservative);
         let inv_dt = 1.0 / dt;
-        let mut nozzling = 0.0;
+        let (mut nozzling, mut work_from_gas) = (0.0, 0.0);
+        let (mut from_gas, mut nozzling_momentum) = ([0.0; D], [0.0; D]);
         let prim = self.gas.primitives();
         let porosity = self.gas.porosity();
         for c in grid.interior_indices() {
@@ -664,17 +910,36 @@ impl<const D: usize> CoupledSimulation<D> {
             } else {
                 1.0 / volume
             } * inv_dt;
-            for m in sources.momentum.iter_mut() {
-                m[c] *= scale;
+            for k in 0..D {
+                sources.momentum[k][c] *= scale;
+                from_gas[k] -= sources.momentum[k][c];
+                let force = prim.p[c] * porosity.gradient[k][c];
+                nozzling_momentum[k] += force;
+                if conservative {
+                    sources.momentum[k][c] += force;
+                }
             }
             sources.energy[c] *= scale;
+            work_from_gas -= sources.energy[c];
             if !self.options.pdv && mass > 0.0 {
                 for k in 0..D {
                     let u = self.parcel_momentum[k][c] / mass;
-                    sources.particle_velocity[k][c] = u;
-                    nozzling += prim.p[c] * u * porosity.gradient[k][c];
+                    let power = prim.p[c] * u * porosity.gradient[k][c];
+                    nozzling += power;
+                    if conservative {
+                        sources.energy[c] += power;
+                    } else {
+                        sources.particle_velocity[k][c] = u;
+                    }
                 }
             }
+        }
+        sources.frozen_nozzling = conservative;
+        let to_total = volume * dt * self.depth;
+        self.transfers.drag_work_from_gas += work_from_gas * to_total;
+        for k in 0..D {
+            self.momentum.drag_from_gas[k] += from_gas[k] * to_total;
+            self.momentum.nozzling_to_gas[k] += nozzling_momentum[k] * to_total;
         }
         nozzling
     }
@@ -688,6 +953,7 @@ impl<const D: usize> CoupledSimulation<D> {
             coupling: CouplingState {
                 depth: self.depth,
                 transfers: self.transfers,
+                momentum: self.momentum,
                 timing: self.timing,
             },
         }
@@ -711,6 +977,7 @@ impl<const D: usize> CoupledSimulation<D> {
         let mut sim = Self::unfilled(gas, dem, options, periodic);
         sim.depth = saved.coupling.depth;
         sim.transfers = saved.coupling.transfers;
+        sim.momentum = saved.coupling.momentum;
         sim.timing = saved.coupling.timing;
         let eps = sim.deposit();
         sim.gas

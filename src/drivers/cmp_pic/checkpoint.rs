@@ -30,7 +30,8 @@ use super::setup;
 pub const FILE: &str = "checkpoint.bin";
 
 /// Format version of the payload: bump it whenever a saved state type changes (version 1
-/// was the hand-written encoding; 3 added the gas's momentum outflow).
+/// was the hand-written encoding; 3 added the momentum account and the gas's momentum
+/// outflow).
 const VERSION: u32 = 3;
 
 /// Measured quantities of the initial bed (fixed at t = 0, kept across restarts).
@@ -167,13 +168,13 @@ pub fn read<const D: usize>(
 mod tests {
     use super::*;
     use crate::coupling::diagnostics::Front;
-    use crate::coupling::stepper::{CouplingState, EnergyTransfers, Timing};
+    use crate::coupling::stepper::{CouplingState, EnergyTransfers, MomentumAccount, Timing};
     use crate::gas::Outflow;
     use crate::gas::state::{Fields, SolverState};
     use crate::parcels::{ContactLaw, Domain, Parcels, Simulation};
 
     /// [`VERSION`] and the FNV-1a of the payload of [`tiny_payload`] in that version.
-    const LAYOUT: (u32, u64) = (3, 0x8749_8a11_e661_f4df);
+    const LAYOUT: (u32, u64) = (3, 0xcd6b_74de_fa57_ec59);
 
     /// A payload with every saved type in it, each field a different value.
     fn tiny_payload() -> (CoupledState<2>, DriverState) {
@@ -202,6 +203,17 @@ mod tests {
                 drag_work: 1.0,
                 pressure_work: 2.0,
                 nozzling: 3.0,
+                drag_work_from_gas: 3.5,
+            },
+            momentum: MomentumAccount {
+                gas_start: [21.0, 22.0],
+                parcels_start: [23.0, 24.0],
+                drag_on_parcels: [25.0, 26.0],
+                drag_from_gas: [27.0, 28.0],
+                pressure_on_parcels: [29.0, 30.0],
+                nozzling_to_gas: [31.0, 32.0],
+                solid_through_ends: [33.0, 34.0],
+                walls: [35.0, 36.0],
             },
             timing: Timing {
                 gas: 4.0,

@@ -207,6 +207,7 @@ pub fn options(case: &CmpPicCase, dem_dt: f64) -> CouplingOptions {
         viscosity: case.gas.mu,
         particle_density: case.column.rho_p,
         dem_dt,
+        conservative: k.conservative,
     }
 }
 
