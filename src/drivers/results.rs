@@ -225,6 +225,9 @@ pub struct CmpPicResults {
     /// The steady-window results beside the theory.
     #[serde(flatten)]
     pub steady: CmpPicSteady,
+    /// Where the momentum went (N s, x components; 2D gas totals converted with the
+    /// equivalent depth).
+    pub momentum_budget: MomentumBudget,
     /// Where the energy went (J; 2D gas totals converted with the equivalent depth).
     pub energy_budget: EnergyBudget,
     /// Wall-clock time of the time loop by part (s).
@@ -374,6 +377,33 @@ impl Check {
     }
 }
 
+/// Momentum changes since t = 0 and what crossed the boundaries, x components (N s).
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct MomentumBudget {
+    /// Change of the gas's momentum (N s).
+    pub gas_change: f64,
+    /// Change of the parcels' momentum (N s).
+    pub parcel_change: f64,
+    /// Momentum the gas carried out through its boundary faces, pressure included (N s).
+    pub gas_outflow: f64,
+    /// Pressure impulse on the solid through the ends, ∓A(1 − ε_f)P at the end faces (N s).
+    pub solid_through_ends: f64,
+    /// Impulse of the parcels' walls on the parcels (of what holds a frozen bed) (N s).
+    pub walls: f64,
+    /// Drag impulse the parcels received (N s).
+    pub drag_on_parcels: f64,
+    /// Drag impulse the gas gave up (N s).
+    pub drag_from_gas: f64,
+    /// Pressure impulse on the parcels (N s).
+    pub pressure_on_parcels: f64,
+    /// Impulse of the nozzling P∇ε on the gas, at tⁿ pressures (N s).
+    pub nozzling_to_gas: f64,
+    /// gas change + parcel change + gas outflow − solid through ends − walls (N s).
+    pub residual: f64,
+    /// |residual| / (|gas outflow| + |solid through ends| + |walls|) (–).
+    pub rel_error: f64,
+}
+
 /// Energy changes since t = 0 and the transfers between gas and parcels (J).
 #[derive(Debug, Clone, Default, Serialize)]
 pub struct EnergyBudget {
@@ -381,16 +411,23 @@ pub struct EnergyBudget {
     pub gas_change_with_outflow: f64,
     /// Change of the parcels' kinetic + elastic energy (J).
     pub parcel_mechanical_change: f64,
-    /// Work of the drag on the parcels (the gas loses it) (J).
+    /// Work of the drag on the parcels (J).
     pub drag_work_on_parcels: f64,
-    /// Work of −∇P/ρ_p on the parcels (J).
+    /// Work of the pressure force on the parcels (J).
     pub pressure_work_on_parcels: f64,
     /// Energy the nozzling term added to the gas, at tⁿ pressures (J).
     pub nozzling_energy_to_gas: f64,
     /// Drag work + pressure work − parcel change: what the contacts dissipated (J).
     pub contact_dissipation: f64,
-    /// ΔE_gas + drag work − nozzling: the gas's own residual (time-discretisation error) (J).
+    /// ΔE_gas + outflow + drag work from the gas − nozzling: the gas's own residual (J).
     pub gas_residual: f64,
+    /// Energy the gas carried out through its boundary faces (J).
+    pub gas_outflow: f64,
+    /// Drag work the gas gave up (J).
+    pub drag_work_from_gas: f64,
+    /// Nozzling energy + pressure work on the parcels: the energy the pressure coupling
+    /// creates, which a conserving form keeps near zero (J).
+    pub nozzling_not_conserved: f64,
 }
 
 /// Wall-clock time of the time loop by part (s).

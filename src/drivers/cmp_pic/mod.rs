@@ -64,6 +64,23 @@ const HISTORY_TOTALS: [&str; 6] = [
     "energy_total",
 ];
 
+/// Budget columns of `history.csv`, last (cumulative since t = 0; x components, N s; J):
+/// the `momentum_budget` and `energy_budget` of docs/summary.md at every record.
+const HISTORY_BUDGETS: [&str; 12] = [
+    "momentum_gas_outflow",
+    "momentum_solid_through_ends",
+    "momentum_walls",
+    "momentum_drag_on_parcels",
+    "momentum_drag_from_gas",
+    "momentum_residual",
+    "energy_gas_outflow",
+    "energy_drag_work_on_parcels",
+    "energy_drag_work_from_gas",
+    "energy_pressure_work",
+    "energy_nozzling",
+    "energy_nozzling_not_conserved",
+];
+
 /// The name of a probe's column: `p_probe_<distance from the column face in mm>`.
 pub fn probe_column(distance: f64) -> String {
     format!(
@@ -224,11 +241,33 @@ impl Context<'_> {
             energy_parcels,
             energy_gas + energy_parcels,
         ]);
+        row.extend(budget_columns(sim));
         out.history.sparse_row(&row)?;
         out.records.push(Record { t, front });
         out.probe_pressures.push(probes);
         Ok(front)
     }
+}
+
+/// The values of [`HISTORY_BUDGETS`] now.
+fn budget_columns<const D: usize>(sim: &CoupledSimulation<D>) -> [f64; 12] {
+    let b = sim.momentum_budget();
+    let a = sim.momentum_account();
+    let e = sim.transfers();
+    [
+        b.gas_outflow[0],
+        b.solid_through_ends[0],
+        b.walls[0],
+        a.drag_on_parcels[0],
+        a.drag_from_gas[0],
+        b.residual[0],
+        sim.gas.boundary_outflow().energy * sim.depth(),
+        e.drag_work,
+        e.drag_work_from_gas,
+        e.pressure_work,
+        e.nozzling,
+        e.nozzling + e.pressure_work,
+    ]
 }
 
 /// The coupled stepper takes gas steps (CFL and drag limits), shortened to land on the
@@ -374,6 +413,7 @@ fn outputs(
     let mut history_header: Vec<String> = HISTORY_FRONT.iter().map(|s| s.to_string()).collect();
     history_header.extend(case.output.probes.iter().map(|&p| probe_column(p)));
     history_header.extend(HISTORY_TOTALS.iter().map(|s| s.to_string()));
+    history_header.extend(HISTORY_BUDGETS.iter().map(|s| s.to_string()));
     let history_header: Vec<&str> = history_header.iter().map(String::as_str).collect();
     // the tables keep what came before the checkpoint's time t0, and the history its record
     // at t0 if it is one of the checkpoint's (not the last-state row of an interruption)
@@ -486,6 +526,7 @@ fn run_in<const D: usize>(
             restart_time: t_start,
         }),
         steady: summary::steady(case, &start.bed, &out.records, &final_front),
+        momentum_budget: summary::momentum_budget(&sim),
         energy_budget: summary::energy_budget(&sim, &start),
         seconds: Seconds {
             gas: timing.gas,

@@ -1,10 +1,12 @@
 //! The results of a cmp-pic run for `summary.json` (SPEC §3.5): what the run was, the
-//! steady-window averages beside the theory, and the energy budget.
+//! steady-window averages beside the theory, and the momentum and energy budgets.
 
 use crate::case::cmp_pic::CmpPicCase;
 use crate::coupling::CoupledSimulation;
 use crate::coupling::diagnostics::{Front, Record, Steady};
-use crate::drivers::results::{Check, CmpPicRun, CmpPicSteady, EnergyBudget, Predictions};
+use crate::drivers::results::{
+    Check, CmpPicRun, CmpPicSteady, EnergyBudget, MomentumBudget, Predictions,
+};
 use crate::theory;
 
 use super::STEADY_FRACTION;
@@ -47,8 +49,8 @@ pub(super) fn energy_budget<const D: usize>(
     start: &DriverState,
 ) -> EnergyBudget {
     let transfers = sim.transfers();
-    let gas_change = sim.gas.totals().energy * sim.depth() - start.initial_energy
-        + sim.gas.boundary_outflow().energy * sim.depth();
+    let outflow = sim.gas.boundary_outflow().energy * sim.depth();
+    let gas_change = sim.gas.totals().energy * sim.depth() - start.initial_energy + outflow;
     let parcel_change = sim.dem.energy() - start.initial_parcel_energy;
     EnergyBudget {
         gas_change_with_outflow: gas_change,
@@ -57,7 +59,29 @@ pub(super) fn energy_budget<const D: usize>(
         pressure_work_on_parcels: transfers.pressure_work,
         nozzling_energy_to_gas: transfers.nozzling,
         contact_dissipation: transfers.drag_work + transfers.pressure_work - parcel_change,
-        gas_residual: gas_change + transfers.drag_work - transfers.nozzling,
+        gas_residual: gas_change + transfers.drag_work_from_gas - transfers.nozzling,
+        gas_outflow: outflow,
+        drag_work_from_gas: transfers.drag_work_from_gas,
+        nozzling_not_conserved: transfers.nozzling + transfers.pressure_work,
+    }
+}
+
+/// Where the momentum went along x: gas, parcels, what crossed the boundaries.
+pub(super) fn momentum_budget<const D: usize>(sim: &CoupledSimulation<D>) -> MomentumBudget {
+    let b = sim.momentum_budget();
+    let a = sim.momentum_account();
+    MomentumBudget {
+        gas_change: b.gas_change[0],
+        parcel_change: b.parcel_change[0],
+        gas_outflow: b.gas_outflow[0],
+        solid_through_ends: b.solid_through_ends[0],
+        walls: b.walls[0],
+        drag_on_parcels: a.drag_on_parcels[0],
+        drag_from_gas: a.drag_from_gas[0],
+        pressure_on_parcels: a.pressure_on_parcels[0],
+        nozzling_to_gas: a.nozzling_to_gas[0],
+        residual: b.residual[0],
+        rel_error: b.rel_error[0],
     }
 }
 
