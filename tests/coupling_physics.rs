@@ -1,10 +1,13 @@
 //! CMP-PIC against conservation laws and analytical limits (docs/physics.md §3.3): the closed box, the
-//! bed at rest, a parcel relaxing in a stream, a shock through a frozen bed against the 1D
-//! gas solver, and the kinematics and momentum checks of the quick shock-tube case.
+//! momentum budget of small 2D and 3D shock tubes (closed to round-off by the conservative
+//! exchange, not by the earlier one; the same bits on 1 and 2 threads), the bed at rest, a
+//! parcel relaxing in a stream, a shock through a frozen bed against the 1D gas solver, and
+//! the kinematics and momentum checks of the quick shock-tube case.
 
 mod common;
 
 use shockbed::case::{Case, CmpPicCase};
+use shockbed::coupling::MomentumBudget;
 use shockbed::coupling::stepper::CoupledSimulation;
 use shockbed::drivers::cmp_pic::setup;
 
@@ -70,6 +73,121 @@ fn closed_box_conserves_momentum_and_energy_to_round_off() {
             energy[0]
         );
     }
+}
+
+/// The quick case cut to a 20 mm column behind 6 mm of gas, run for 60 µs (the shock has
+/// crossed the face, reflected and set the first parcels moving) in `D` dimensions (3D: a
+/// 5 mm × 5 mm periodic section, identity map; 2D: Eq. 21), with `more` overrides.
+fn small_shock_tube<const D: usize>(more: &[&str]) -> CoupledSimulation<D> {
+    let mut overrides = vec![
+        "column.length=0.02",
+        "column.upstream=0.006",
+        "shock.offset=0.002",
+        "output.probes=[0.0]",
+    ];
+    if D == 3 {
+        overrides.extend(["column.dimension=3", "column.span=[0.005, 0.005]"]);
+    }
+    overrides.extend(more);
+    let case = cmp_pic("cmp-pic/C-1.56-0.5-quick", &overrides);
+    let mut sim = setup::simulation::<D>(&case).unwrap().0;
+    run_to(&mut sim, 6e-5);
+    sim
+}
+
+/// `residual` within `tolerance` of what crossed the boundaries along x, on every axis.
+fn budget_closes<const D: usize>(b: &MomentumBudget<D>, tolerance: f64) -> bool {
+    let crossed = b.gas_outflow[0].abs() + b.solid_through_ends[0].abs() + b.walls[0].abs();
+    b.residual.iter().all(|r| r.abs() <= tolerance * crossed)
+}
+
+/// What the parcels gained against what the gas gave up, and the residual, for messages.
+fn describe<const D: usize>(sim: &CoupledSimulation<D>) -> String {
+    let a = sim.momentum_account();
+    let b = sim.momentum_budget();
+    format!(
+        "drag on parcels {:e} from gas {:e}; pressure on parcels {:e}, nozzling {:e}, \
+         ends {:e}; outflow {:e}, walls {:e}; residual {:?}, rel {:e}",
+        a.drag_on_parcels[0],
+        a.drag_from_gas[0],
+        a.pressure_on_parcels[0],
+        a.nozzling_to_gas[0],
+        b.solid_through_ends[0],
+        b.gas_outflow[0],
+        b.walls[0],
+        b.residual,
+        b.rel_error[0]
+    )
+}
+
+#[test]
+fn shock_tube_momentum_budget_closes_to_round_off_in_2d_and_3d() {
+    // 2D with Eq. 21's affine map: the parcels' own solid fraction is not the gas's, so
+    // only the scaled exchange hands over exactly what the gas gives up
+    let sim = small_shock_tube::<2>(&[]);
+    let b = sim.momentum_budget();
+    assert!(
+        b.parcel_change[0] > 0.1 * b.gas_outflow[0].abs(),
+        "{}",
+        describe(&sim)
+    );
+    assert!(budget_closes(&b, 1e-10), "2D: {}", describe(&sim));
+    let sim = small_shock_tube::<3>(&[]);
+    let b = sim.momentum_budget();
+    assert!(
+        b.parcel_change[0] > 0.1 * b.gas_outflow[0].abs(),
+        "{}",
+        describe(&sim)
+    );
+    assert!(budget_closes(&b, 1e-10), "3D: {}", describe(&sim));
+}
+
+#[test]
+fn the_earlier_exchange_does_not_close_the_momentum_budget() {
+    // unscaled drag and −∇P/ρ_p by central differences: in 2D what the parcels receive is
+    // not what the gas gives up (here 2 % more, in a compacted plug 6-13 % less), and the
+    // pressure pair conserves only to truncation
+    let sim = small_shock_tube::<2>(&["coupling.conservative=false"]);
+    let a = sim.momentum_account();
+    assert!(
+        (a.drag_on_parcels[0] / a.drag_from_gas[0] - 1.0).abs() > 0.01,
+        "{}",
+        describe(&sim)
+    );
+    assert!(
+        !budget_closes(&sim.momentum_budget(), 1e-3),
+        "{}",
+        describe(&sim)
+    );
+    let sim = small_shock_tube::<3>(&["coupling.conservative=false"]);
+    assert!(
+        !budget_closes(&sim.momentum_budget(), 1e-4),
+        "{}",
+        describe(&sim)
+    );
+}
+
+#[test]
+fn shock_tube_gives_the_same_bits_on_one_and_two_threads() {
+    // 3D: ~2,400 spheres, more than one chunk of the drag hook and of the contact kernel
+    let run = |threads| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let sim = small_shock_tube::<3>(&[]);
+            let budget = sim.momentum_budget();
+            (
+                sim.dem.parcels.velocity.clone(),
+                budget.residual,
+                budget.gas_change,
+            )
+        })
+    };
+    let (one, two) = (run(1), run(2));
+    assert!(one.0.len() > 2048, "{} parcels", one.0.len());
+    assert!(one == two, "1 and 2 threads differ");
 }
 
 #[test]
