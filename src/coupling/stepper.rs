@@ -88,8 +88,9 @@ pub struct CouplingOptions {
     /// Largest DEM step (s): a gas step is split into ⌈Δt_gas / this⌉ equal sub-steps.
     pub dem_dt: f64,
     /// The conservative exchange of docs/physics.md §3.3 (`coupling.conservative`): drag
-    /// scaled per parcel by σ_i, the face form of the pressure force, the nozzling frozen at
-    /// tⁿ; off, the earlier scheme (drag unscaled, −∇P/ρ_p by central differences).
+    /// scaled per parcel by σ_i, the face form of the pressure force (at Pⁿ in the
+    /// sub-cycles, brought to the gas's stage-mean pressure after the gas step); off, the
+    /// earlier scheme (drag unscaled, −∇P/ρ_p by central differences).
     pub conservative: bool,
 }
 
@@ -140,8 +141,8 @@ pub struct EnergyTransfers {
     pub drag_work: f64,
     /// Work of the pressure force on the parcels.
     pub pressure_work: f64,
-    /// Energy the nozzling term added to the gas (paper's form or pdv), at tⁿ pressures
-    /// (exact when conservative: the gas then takes it frozen at tⁿ).
+    /// Energy the nozzling term added to the gas: the paper's form with the gas's stage-mean
+    /// pressure, pdv at Pⁿ (its constant source); exact either way.
     pub nozzling: f64,
     /// Drag work the gas gave up (its exchange source; equals `drag_work` when conservative).
     pub drag_work_from_gas: f64,
@@ -166,7 +167,7 @@ pub struct MomentumAccount<const D: usize> {
     /// Pressure impulse on the parcels.
     #[serde(with = "As::<[Same; D]>")]
     pub pressure_on_parcels: [f64; D],
-    /// Impulse of the nozzling P∇ε on the gas, at tⁿ pressures (exact when conservative).
+    /// Impulse of the nozzling P∇ε on the gas, Δt P̄∇ε with its stage-mean pressure (exact).
     #[serde(with = "As::<[Same; D]>")]
     pub nozzling_to_gas: [f64; D],
     /// Pressure impulse on the solid through the ends of the box: ∓A (1 − ε_f) P at the end
@@ -224,6 +225,15 @@ pub struct Timing {
     pub parcels: f64,
     /// Deposition, interpolation, drag rates, exchange sources.
     pub coupling: f64,
+}
+
+/// Which pressure [`CoupledSimulation::pressure_fields`] takes the face form of.
+#[derive(Clone, Copy)]
+enum Pressure {
+    /// Pⁿ, the gas's at the start of the step.
+    Start,
+    /// P̄ − Pⁿ, the step's stage mean less Pⁿ (in `pressure_start`).
+    Change,
 }
 
 /// Parcels per rayon task in the drag hook.
@@ -354,6 +364,8 @@ pub struct CoupledSimulation<const D: usize> {
     smoothed_mass: Vec<f64>,
     /// Force on the solid through the ends at tⁿ (N; [`face_force`]).
     ends_force: [f64; D],
+    /// Pⁿ (stored cells, ghosts included); after the gas step P̄ − Pⁿ.
+    pressure_start: Vec<f64>,
     scratch: Vec<f64>,
     transfers: EnergyTransfers,
     momentum: MomentumAccount<D>,
@@ -433,6 +445,7 @@ impl<const D: usize> CoupledSimulation<D> {
             drag_scale: vec![0.0; len],
             smoothed_mass: vec![0.0; len],
             ends_force: [0.0; D],
+            pressure_start: vec![0.0; len],
             scratch: Vec::new(),
             transfers: EnergyTransfers::default(),
             momentum: MomentumAccount::default(),
@@ -590,13 +603,42 @@ impl<const D: usize> CoupledSimulation<D> {
     }
 
     /// The per-cell fields the parcels interpolate at tⁿ: −∇P by central differences (the
-    /// earlier scheme) or, when conservative, the face-form pressure acceleration
-    /// S[F_c / (S M)_c] (S the smoothing passes, its own transpose) and the drag scale s_c;
-    /// and the force on the solid through the ends.
+    /// earlier scheme) or, when conservative, the face-form pressure acceleration and the
+    /// drag scale s_c; keeps Pⁿ and the force on the solid through the ends.
     fn cell_fields(&mut self) {
+        self.pressure_start.clone_from(&self.gas.primitives().p);
+        let ends = self.pressure_fields(Pressure::Start);
+        let o = &self.options;
+        self.ends_force = if o.pressure_gradient { ends } else { [0.0; D] };
         let grid = self.gas.grid();
-        let prim = self.gas.primitives();
-        let porosity = self.gas.porosity();
+        if !o.conservative {
+            if o.pressure_gradient {
+                let p = &self.gas.primitives().p;
+                central_gradient(grid, self.periodic, p, &mut self.gradient);
+            }
+            return;
+        }
+        // s_c: (1 − ε_c) ρ_p V_c D / M_c with the 2D normalisation (exchange_densities), else 1
+        let normalise = D == 2 && o.normalise;
+        let per_mass = o.particle_density * grid.cell_volume() * self.depth;
+        let eps = &self.gas.porosity().eps;
+        for c in grid.interior_indices() {
+            let m = self.parcel_mass[c];
+            self.drag_scale[c] = match (normalise, m > 0.0) {
+                (false, _) => 1.0,
+                (true, true) => (1.0 - eps[c]) * per_mass / m,
+                (true, false) => 0.0,
+            };
+        }
+    }
+
+    /// The face form ([`face_force`]) of Pⁿ or of the step's change P̄ − Pⁿ with the gas's
+    /// porosity and the parcel mass smoothed as the solid fraction is (M' = S M) into
+    /// `gradient`, turned, when conservative, into the acceleration the parcels interpolate:
+    /// S[F_c / M'_c] (each 1-2-1 pass is symmetric and the axes commute, so S is its own
+    /// transpose and Σ_i m_i a_i = Σ_c F_c). Returns the force on the solid through the ends.
+    fn pressure_fields(&mut self, which: Pressure) -> [f64; D] {
+        let grid = self.gas.grid();
         let o = &self.options;
         self.smoothed_mass.clone_from(&self.parcel_mass);
         for _ in 0..o.smoothing {
@@ -607,43 +649,24 @@ impl<const D: usize> CoupledSimulation<D> {
                 &mut self.scratch,
             );
         }
-        let mass = &self.smoothed_mass;
-        let force = &mut self.gradient;
-        let ends = face_force(
-            grid,
-            self.periodic,
-            &prim.p,
-            &porosity.eps,
-            mass,
-            self.depth,
-            force,
-        );
-        self.ends_force = if o.pressure_gradient { ends } else { [0.0; D] };
-        if !o.conservative {
-            if o.pressure_gradient {
-                central_gradient(grid, self.periodic, &prim.p, force);
-            }
-            return;
-        }
-        for g in force.iter_mut() {
-            for c in grid.interior_indices() {
-                g[c] = if mass[c] > 0.0 { g[c] / mass[c] } else { 0.0 };
-            }
-            for _ in 0..o.smoothing {
-                smooth(grid, self.periodic, g, &mut self.scratch);
+        let p = match which {
+            Pressure::Start => &self.gas.primitives().p,
+            Pressure::Change => &self.pressure_start,
+        };
+        let eps = &self.gas.porosity().eps;
+        let (mass, force) = (&self.smoothed_mass, &mut self.gradient);
+        let ends = face_force(grid, self.periodic, p, eps, mass, self.depth, force);
+        if o.conservative {
+            for g in force.iter_mut() {
+                for c in grid.interior_indices() {
+                    g[c] = if mass[c] > 0.0 { g[c] / mass[c] } else { 0.0 };
+                }
+                for _ in 0..o.smoothing {
+                    smooth(grid, self.periodic, g, &mut self.scratch);
+                }
             }
         }
-        // s_c: (1 − ε_c) ρ_p V_c D / M_c with the 2D normalisation (exchange_densities), else 1
-        let normalise = D == 2 && o.normalise;
-        let per_mass = o.particle_density * grid.cell_volume() * self.depth;
-        for c in grid.interior_indices() {
-            let m = self.parcel_mass[c];
-            self.drag_scale[c] = match (normalise, m > 0.0) {
-                (false, _) => 1.0,
-                (true, true) => (1.0 - porosity.eps[c]) * per_mass / m,
-                (true, false) => 0.0,
-            };
-        }
+        ends
     }
 
     /// Freezes each parcel's gas state, drag rate, drag scale σ_i and pressure acceleration
@@ -777,11 +800,13 @@ impl<const D: usize> CoupledSimulation<D> {
         let gas_start = Instant::now();
         self.gas.step(dt).map_err(StepError::Gas)?;
         let deposit_start = Instant::now();
+        self.count_nozzling(dt);
         // (1) of the next step: deposit at t^{n+1}
         let eps = match eps_new {
             Some(eps) => eps,
             None => self.deposit(),
         };
+        self.kick_pressure_change(dt);
         let result = self.gas.set_porosity(eps).map_err(StepError::Gas);
         self.timing.gas += (deposit_start - gas_start).as_secs_f64();
         self.timing.coupling +=
@@ -838,7 +863,8 @@ impl<const D: usize> CoupledSimulation<D> {
             field.fill(0.0);
         }
         self.deposit_impulses(&mut sources);
-        let mut nozzling = self.exchange_densities(&mut sources, &grid, dt);
+        self.exchange_densities(&mut sources, &grid, dt);
+        let mut nozzling = 0.0;
         let inv_dt = 1.0 / dt;
         let eps_new = self.options.pdv.then(|| {
             let eps_new = self.deposit();
@@ -887,17 +913,14 @@ impl<const D: usize> CoupledSimulation<D> {
     }
 
     /// Turns the deposited impulses and work into rates per unit volume (the 2D
-    /// normalisation by (1 − ε)ρ_p/Σm, else 1/V_c) and adds the nozzling terms at tⁿ
-    /// (conservative) or sets the cells' ū_p for the gas's own paper term; sums what the
-    /// gas gave up and the nozzling impulse; returns Σ P ū_p·∇ε over the cells.
-    fn exchange_densities(&mut self, sources: &mut Sources<D>, grid: &Grid<D>, dt: f64) -> f64 {
+    /// normalisation by (1 − ε)ρ_p/Σm, else 1/V_c), sums what the gas gave up, and sets the
+    /// cells' mean parcel velocity ū_p for the paper's nozzling term.
+    fn exchange_densities(&mut self, sources: &mut Sources<D>, grid: &Grid<D>, dt: f64) {
         let volume = grid.cell_volume();
         let normalise = D == 2 && self.options.normalise;
-        let (rho_p, conservative) = (self.options.particle_density, self.options.conservative);
+        let rho_p = self.options.particle_density;
         let inv_dt = 1.0 / dt;
-        let (mut nozzling, mut work_from_gas) = (0.0, 0.0);
-        let (mut from_gas, mut nozzling_momentum) = ([0.0; D], [0.0; D]);
-        let prim = self.gas.primitives();
+        let (mut from_gas, mut work_from_gas) = ([0.0; D], 0.0);
         let porosity = self.gas.porosity();
         for c in grid.interior_indices() {
             let mass = self.parcel_mass[c];
@@ -913,35 +936,104 @@ impl<const D: usize> CoupledSimulation<D> {
             for k in 0..D {
                 sources.momentum[k][c] *= scale;
                 from_gas[k] -= sources.momentum[k][c];
-                let force = prim.p[c] * porosity.gradient[k][c];
-                nozzling_momentum[k] += force;
-                if conservative {
-                    sources.momentum[k][c] += force;
-                }
             }
             sources.energy[c] *= scale;
             work_from_gas -= sources.energy[c];
             if !self.options.pdv && mass > 0.0 {
                 for k in 0..D {
-                    let u = self.parcel_momentum[k][c] / mass;
-                    let power = prim.p[c] * u * porosity.gradient[k][c];
-                    nozzling += power;
-                    if conservative {
-                        sources.energy[c] += power;
-                    } else {
-                        sources.particle_velocity[k][c] = u;
-                    }
+                    sources.particle_velocity[k][c] = self.parcel_momentum[k][c] / mass;
                 }
             }
         }
-        sources.frozen_nozzling = conservative;
         let to_total = volume * dt * self.depth;
         self.transfers.drag_work_from_gas += work_from_gas * to_total;
         for k in 0..D {
             self.momentum.drag_from_gas[k] += from_gas[k] * to_total;
-            self.momentum.nozzling_to_gas[k] += nozzling_momentum[k] * to_total;
         }
-        nozzling
+    }
+
+    /// After the gas step, before the deposit: the nozzling the step added, exactly (Δt P̄∇ε
+    /// and Δt P̄ ū_p·∇ε, P̄ the gas's stage-mean pressure), and the pressure change P̄ − Pⁿ
+    /// into `pressure_start`, for [`CoupledSimulation::kick_pressure_change`].
+    fn count_nozzling(&mut self, dt: f64) {
+        let grid = self.gas.grid();
+        let mean = self.gas.mean_pressure();
+        let gradient = &self.gas.porosity().gradient;
+        let (mut momentum, mut energy) = ([0.0; D], 0.0);
+        for c in grid.interior_indices() {
+            let mass = self.parcel_mass[c];
+            for k in 0..D {
+                momentum[k] += mean[c] * gradient[k][c];
+                if !self.options.pdv && mass > 0.0 {
+                    energy += mean[c] * (self.parcel_momentum[k][c] / mass) * gradient[k][c];
+                }
+            }
+        }
+        let to_total = grid.cell_volume() * dt * self.depth;
+        for k in 0..D {
+            self.momentum.nozzling_to_gas[k] += momentum[k] * to_total;
+        }
+        self.transfers.nozzling += energy * to_total;
+        for (p, m) in self.pressure_start.iter_mut().zip(mean) {
+            *p = m - *p;
+        }
+    }
+
+    /// The parcels' pressure impulse brought from Pⁿ to the gas's stage mean P̄ at the end of
+    /// the step: Δt times the face form of P̄ − Pⁿ (in `pressure_start`), with the stencils and
+    /// mass of the deposit just made, then the parcel momentum deposited afresh. The pair
+    /// then cancels as the gas took it, stage by stage; conservative only (the end term
+    /// counts in either scheme).
+    fn kick_pressure_change(&mut self, dt: f64) {
+        if !self.options.pressure_gradient {
+            return;
+        }
+        let ends = self.pressure_fields(Pressure::Change);
+        for k in 0..D {
+            self.momentum.solid_through_ends[k] += ends[k] * dt;
+        }
+        if !self.options.conservative {
+            return;
+        }
+        let p = &mut self.dem.parcels;
+        let frozen_bed = self.options.frozen_bed;
+        let (mut impulse, mut work) = ([0.0; D], 0.0);
+        for i in 0..p.len() {
+            let s = &self.stencils[i];
+            for k in 0..D {
+                let dv = dt * s.interpolate(&self.gradient[k]);
+                let j = p.mass[i] * dv;
+                impulse[k] += j;
+                if !frozen_bed {
+                    let before = p.velocity[i][k];
+                    p.velocity[i][k] += dv;
+                    work += j * 0.5 * (before + p.velocity[i][k]);
+                }
+            }
+        }
+        let m = &mut self.momentum;
+        for k in 0..D {
+            m.pressure_on_parcels[k] += impulse[k];
+            if frozen_bed {
+                m.walls[k] -= impulse[k];
+            }
+        }
+        self.transfers.pressure_work += work;
+        if !frozen_bed {
+            self.deposit_momentum();
+        }
+    }
+
+    /// Σ_i w_ic m_i u_i afresh with the current stencils (what [`CoupledSimulation::deposit`]
+    /// gives, bit for bit).
+    fn deposit_momentum(&mut self) {
+        let p = &self.dem.parcels;
+        for (k, field) in self.parcel_momentum.iter_mut().enumerate() {
+            field.iter_mut().for_each(|v| *v = 0.0);
+            for i in 0..p.len() {
+                self.stencils[i].deposit(field, p.mass[i] * p.velocity[i][k]);
+            }
+        }
     }
 
     /// The state of the run for a checkpoint, at a gas-step boundary (after

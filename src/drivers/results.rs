@@ -396,7 +396,7 @@ pub struct MomentumBudget {
     pub drag_from_gas: f64,
     /// Pressure impulse on the parcels (N s).
     pub pressure_on_parcels: f64,
-    /// Impulse of the nozzling P∇ε on the gas, at tⁿ pressures (N s).
+    /// Impulse of the nozzling P∇ε on the gas (N s).
     pub nozzling_to_gas: f64,
     /// gas change + parcel change + gas outflow − solid through ends − walls (N s).
     pub residual: f64,
@@ -415,7 +415,7 @@ pub struct EnergyBudget {
     pub drag_work_on_parcels: f64,
     /// Work of the pressure force on the parcels (J).
     pub pressure_work_on_parcels: f64,
-    /// Energy the nozzling term added to the gas, at tⁿ pressures (J).
+    /// Energy the nozzling term added to the gas (J).
     pub nozzling_energy_to_gas: f64,
     /// Drag work + pressure work − parcel change: what the contacts dissipated (J).
     pub contact_dissipation: f64,

@@ -89,6 +89,8 @@ pub struct Solver<const D: usize> {
     regulariser: [f64; 3],
     sweeper: Sweeper<D>,
     outflow: Outflow,
+    /// Σ_k w_k P^(k) of the last step (allocated with the sources, empty without).
+    mean_pressure: Vec<f64>,
     t: f64,
     steps: u64,
 }
@@ -159,6 +161,7 @@ impl<const D: usize> Solver<D> {
             regulariser,
             sweeper,
             outflow: Outflow::default(),
+            mean_pressure: Vec::new(),
             t: 0.0,
             steps: 0,
         };
@@ -228,6 +231,9 @@ impl<const D: usize> Solver<D> {
     /// The interphase sources, created (zero) on first use; they act in every later stage.
     pub fn sources_mut(&mut self) -> &mut Sources<D> {
         let len = self.grid.padded_len();
+        if self.mean_pressure.len() != len {
+            self.mean_pressure = vec![0.0; len];
+        }
         self.sources.get_or_insert_with(|| Sources::zeros(len))
     }
 
@@ -293,8 +299,18 @@ impl<const D: usize> Solver<D> {
     /// the start of the step and the error says where.
     pub fn step(&mut self, dt: f64) -> Result<(), NonPhysical> {
         let mut stage_outflow = [Outflow::default(); 3];
+        let with_sources = self.sources.is_some();
+        if with_sources {
+            self.mean_pressure.fill(0.0);
+        }
         for (k, stage) in SSP_RK3.iter().enumerate() {
             let update = Update::Stage { stage: *stage, dt };
+            if with_sources {
+                // the pressures this stage's nozzling uses (its source's, ghosts filled)
+                for (m, p) in self.mean_pressure.iter_mut().zip(&self.prim.p) {
+                    *m += stage.flux_weight * p;
+                }
+            }
             let mut retries = 0;
             loop {
                 let (src, target) = match k {
@@ -350,10 +366,17 @@ impl<const D: usize> Solver<D> {
         Ok(())
     }
 
+    /// The pressure of every stored cell averaged over the last step's stages with the
+    /// flux weights, Σ_k w_k P^(k) (Pa, ghosts included; Σ_k w_k = 1): the nozzling P∇ε of
+    /// the step added exactly Δt · (this) ∇ε. Empty without sources.
+    pub fn mean_pressure(&self) -> &[f64] {
+        &self.mean_pressure
+    }
+
     /// Mass (kg), momentum (N s) and energy (J) that have left through the boundaries since
     /// the start (per unit span in 1D/2D): for mass and energy, the totals now plus this
-    /// equal the initial totals to round-off; momentum also changes by the sources (the
-    /// nozzling P∇ε and the exchange).
+    /// equal the initial totals to round-off; momentum also changes by the nozzling P∇ε
+    /// and the sources.
     pub fn boundary_outflow(&self) -> Outflow {
         self.outflow
     }

@@ -3,9 +3,7 @@
 /// Per-cell sources added to the right-hand side in every SSP-RK3 stage, stored-cell indexed.
 ///
 /// The nozzling terms of docs/physics.md §3.1 are built in: momentum `p ∇ε` always, energy
-/// `p ū_p·∇ε` with the parcel velocity `particle_velocity` (zero without parcels), both at
-/// each stage's pressure, unless `frozen_nozzling` says the caller has put them into
-/// `momentum` and `energy` itself (at tⁿ, the conservative coupling of §3.3).
+/// `p ū_p·∇ε` with the parcel velocity `particle_velocity` (zero without parcels).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Sources<const D: usize> {
     /// Momentum source per axis (N/m³): the exchange `S_m` of docs/physics.md §3.3.
@@ -14,9 +12,6 @@ pub struct Sources<const D: usize> {
     pub energy: Vec<f64>,
     /// Mass-weighted parcel velocity ū_p per axis, for the paper's energy nozzling term (m/s).
     pub particle_velocity: [Vec<f64>; D],
-    /// The nozzling terms are in `momentum` and `energy`, constant over the step: the
-    /// solver adds none of its own.
-    pub frozen_nozzling: bool,
 }
 
 impl<const D: usize> Sources<D> {
@@ -26,7 +21,6 @@ impl<const D: usize> Sources<D> {
             momentum: std::array::from_fn(|_| vec![0.0; len]),
             energy: vec![0.0; len],
             particle_velocity: std::array::from_fn(|_| vec![0.0; len]),
-            frozen_nozzling: false,
         }
     }
 }

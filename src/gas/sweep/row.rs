@@ -336,24 +336,11 @@ pub(super) fn transverse_divergence<const D: usize, R: Reconstruction, S: Rieman
 
 /// Adds the nozzling term P ∇ε to the row's momentum (docs/physics.md §3.1), with the same face values as
 /// the fluxes, and the interphase sources when there are any: S_m to the momentum, S_e and
-/// P u_p · ∇ε to the energy (neither nozzling term when the sources hold them frozen).
+/// P u_p · ∇ε to the energy.
 #[inline(always)]
 pub(super) fn add_sources<const D: usize>(ctx: &Ctx<'_, D>, row: &Row<D>, rhs: &mut Fields<D>) {
     let (start, len) = (row.start, row.len);
     let p = &ctx.prim.p[start..][..len];
-    if let Some(src) = ctx.sources.filter(|s| s.frozen_nozzling) {
-        for k in 0..D {
-            let sm = &src.momentum[k][start..][..len];
-            for (o, s) in rhs.momentum[k][..len].iter_mut().zip(sm) {
-                *o += s;
-            }
-        }
-        let se = &src.energy[start..][..len];
-        for (o, s) in rhs.energy[..len].iter_mut().zip(se) {
-            *o += s;
-        }
-        return;
-    }
     for k in 0..D {
         let grad = &ctx.porosity.gradient[k][start..][..len];
         for ((o, p), g) in rhs.momentum[k][..len].iter_mut().zip(p).zip(grad) {
