@@ -106,6 +106,8 @@ pub struct Solver<const D: usize> {
     regulariser: [f64; 3],
     sweeper: Sweeper<D>,
     outflow: Outflow,
+    /// Σ_k w_k P^(k) of the last step (allocated with the sources, empty without).
+    mean_pressure: Vec<f64>,
     t: f64,
     steps: u64,
 }
@@ -113,12 +115,17 @@ pub struct Solver<const D: usize> {
 /// Redos of a stage with first-order faces around troubled cells before a step gives up.
 pub const MAX_RETRIES: usize = 4;
 
-/// Mass and energy leaving through the domain's faces per unit time (kg/s, W; per unit span
-/// in 1D/2D) in one right-hand-side evaluation, or integrated over time.
+/// Mass, momentum and energy leaving through the domain's faces per unit time (kg/s, N, W;
+/// per unit span in 1D/2D) in one right-hand-side evaluation, or integrated over time.
+///
+/// The momentum is the face flux ε(ρu u_n + P n): with the pressure, so at a reflective
+/// wall it is the force the gas exerts on the wall (the wall's impulse on the gas, negated).
 #[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Outflow {
     /// Net mass flux out of the box.
     pub mass: f64,
+    /// Net momentum flux out of the box per axis (x, y, z; unused axes 0).
+    pub momentum: [f64; 3],
     /// Net energy flux out of the box.
     pub energy: f64,
 }
@@ -178,6 +185,7 @@ impl<const D: usize> Solver<D> {
             regulariser,
             sweeper,
             outflow: Outflow::default(),
+            mean_pressure: Vec::new(),
             t: 0.0,
             steps: 0,
         };
@@ -247,6 +255,9 @@ impl<const D: usize> Solver<D> {
     /// The interphase sources, created (zero) on first use; they act in every later stage.
     pub fn sources_mut(&mut self) -> &mut Sources<D> {
         let len = self.grid.padded_len();
+        if self.mean_pressure.len() != len {
+            self.mean_pressure = vec![0.0; len];
+        }
         self.sources.get_or_insert_with(|| Sources::zeros(len))
     }
 
@@ -312,8 +323,18 @@ impl<const D: usize> Solver<D> {
     /// the start of the step and the error says where.
     pub fn step(&mut self, dt: f64) -> Result<(), NonPhysical> {
         let mut stage_outflow = [Outflow::default(); 3];
+        let with_sources = self.sources.is_some();
+        if with_sources {
+            self.mean_pressure.fill(0.0);
+        }
         for (k, stage) in SSP_RK3.iter().enumerate() {
             let update = Update::Stage { stage: *stage, dt };
+            if with_sources {
+                // the pressures this stage's nozzling uses (its source's, ghosts filled)
+                for (m, p) in self.mean_pressure.iter_mut().zip(&self.prim.p) {
+                    *m += stage.flux_weight * p;
+                }
+            }
             let mut retries = 0;
             loop {
                 let (src, target) = match k {
@@ -357,16 +378,29 @@ impl<const D: usize> Solver<D> {
         }
         std::mem::swap(&mut self.state, &mut self.stage);
         for (stage, o) in SSP_RK3.iter().zip(&stage_outflow) {
-            self.outflow.mass += dt * stage.flux_weight * o.mass;
-            self.outflow.energy += dt * stage.flux_weight * o.energy;
+            let w = dt * stage.flux_weight;
+            self.outflow.mass += w * o.mass;
+            for (total, m) in self.outflow.momentum.iter_mut().zip(&o.momentum) {
+                *total += w * m;
+            }
+            self.outflow.energy += w * o.energy;
         }
         self.t += dt;
         self.steps += 1;
         Ok(())
     }
 
-    /// Mass (kg) and energy (J) that have left through the boundaries since the start (per
-    /// unit span in 1D/2D): the totals now plus this equal the initial totals, to round-off.
+    /// The pressure of every stored cell averaged over the last step's stages with the
+    /// flux weights, Σ_k w_k P^(k) (Pa, ghosts included; Σ_k w_k = 1): the nozzling P∇ε of
+    /// the step added exactly Δt · (this) ∇ε. Empty without sources.
+    pub fn mean_pressure(&self) -> &[f64] {
+        &self.mean_pressure
+    }
+
+    /// Mass (kg), momentum (N s) and energy (J) that have left through the boundaries since
+    /// the start (per unit span in 1D/2D): for mass and energy, the totals now plus this
+    /// equal the initial totals to round-off; momentum also changes by the nozzling P∇ε
+    /// and the sources.
     pub fn boundary_outflow(&self) -> Outflow {
         self.outflow
     }
