@@ -40,8 +40,14 @@ fn every_builtin_case_validates_and_round_trips_through_show_case() {
         assert_eq!(case::load(&shown, &[]).unwrap(), case, "{}", b.name);
     }
     for row in shockbed::theory::table1() {
-        builtin::find(&format!("infiltration/{}", row.case))
-            .expect("a built-in case per Table 1 row");
+        for prefix in ["infiltration/", "cmp-pic/"] {
+            builtin::find(&format!("{prefix}{}", row.case))
+                .expect("a built-in case per Table 1 row");
+        }
+        for suffix in ["-3d", "-3d-quick"] {
+            builtin::find(&format!("cmp-pic/{}{suffix}", row.case))
+                .expect("a 3D shock tube per Table 1 row");
+        }
     }
 }
 
