@@ -1,4 +1,4 @@
-//! 3D shock tubes in a narrow periodic section (docs/physics.md §3.4): a periodic axis needs
+//! 3D shock tubes in a narrow periodic section (docs/physics.md, "The 3D shock tube"): a periodic axis needs
 //! 3 cells (the depth of the ghost fill), not the 5 of an open one, and gives the answer of
 //! a wide one; the case files say which counts are allowed; every 3D built-in case is a
 //! Table 1 row; a reduced 3D quick case runs and conserves, and so does a 3D closed box.
