@@ -588,6 +588,29 @@ impl<const D: usize> CoupledSimulation<D> {
             }
             self.stencils[i] = stencil;
         }
+        self.porosity_from_solid()
+    }
+
+    /// The porosity of the parcels at their current positions, leaving the stencils, mass
+    /// and momentum of the last deposit as they are (the `"pdv"` nozzling needs ε^{n+1}
+    /// before the step's end).
+    fn porosity_ahead(&mut self) -> Vec<f64> {
+        let grid = self.gas.grid();
+        let volume = grid.cell_volume();
+        self.solid.iter_mut().for_each(|v| *v = 0.0);
+        let p = &self.dem.parcels;
+        for i in 0..p.len() {
+            Stencil::new(grid, self.periodic, p.position[i]).deposit(
+                &mut self.solid,
+                contact_measure::<D>(p.diameter[i]) / volume,
+            );
+        }
+        self.porosity_from_solid()
+    }
+
+    /// Smooths the deposited solid fraction and maps it to the gas's porosity.
+    fn porosity_from_solid(&mut self) -> Vec<f64> {
+        let grid = self.gas.grid();
         for _ in 0..self.options.smoothing {
             smooth(grid, self.periodic, &mut self.solid, &mut self.scratch);
         }
@@ -796,17 +819,14 @@ impl<const D: usize> CoupledSimulation<D> {
         let exchange_start = Instant::now();
         self.timing.coupling += (dem_start - start).as_secs_f64();
         self.timing.parcels += (exchange_start - dem_start).as_secs_f64();
-        let eps_new = self.fill_exchange(dt);
+        self.fill_exchange(dt);
         let gas_start = Instant::now();
         self.gas.step(dt).map_err(StepError::Gas)?;
         let deposit_start = Instant::now();
         self.count_nozzling(dt);
-        // (1) of the next step: deposit at t^{n+1}
-        let eps = match eps_new {
-            Some(eps) => eps,
-            None => self.deposit(),
-        };
         self.kick_pressure_change(dt);
+        // (1) of the next step: deposit at t^{n+1}
+        let eps = self.deposit();
         let result = self.gas.set_porosity(eps).map_err(StepError::Gas);
         self.timing.gas += (deposit_start - gas_start).as_secs_f64();
         self.timing.coupling +=
@@ -848,9 +868,8 @@ impl<const D: usize> CoupledSimulation<D> {
 
     /// (3) The exchange as a constant source of the gas step, deposited with the stencils
     /// of tⁿ where the drag was evaluated, into the gas's own source arrays (taken out for
-    /// the filling, so nothing is allocated per step). Returns ε^{n+1} when the energy
-    /// nozzling is the P dε/dt form, which needs it.
-    fn fill_exchange(&mut self, dt: f64) -> Option<Vec<f64>> {
+    /// the filling, so nothing is allocated per step); the P dε/dt nozzling with ε^{n+1}.
+    fn fill_exchange(&mut self, dt: f64) {
         let grid = self.gas.grid().clone();
         let volume = grid.cell_volume();
         let mut sources = std::mem::replace(self.gas.sources_mut(), Sources::zeros(0));
@@ -866,8 +885,8 @@ impl<const D: usize> CoupledSimulation<D> {
         self.exchange_densities(&mut sources, &grid, dt);
         let mut nozzling = 0.0;
         let inv_dt = 1.0 / dt;
-        let eps_new = self.options.pdv.then(|| {
-            let eps_new = self.deposit();
+        if self.options.pdv {
+            let eps_new = self.porosity_ahead();
             // the gas still holds εⁿ until set_porosity
             let prim = self.gas.primitives();
             let eps_old = &self.gas.porosity().eps;
@@ -876,14 +895,12 @@ impl<const D: usize> CoupledSimulation<D> {
                 sources.energy[c] += source;
                 nozzling += source;
             }
-            eps_new
-        });
+        }
         self.transfers.nozzling += nozzling * volume * dt * self.depth;
         for k in 0..D {
             self.momentum.solid_through_ends[k] += self.ends_force[k] * dt;
         }
         *self.gas.sources_mut() = sources;
-        eps_new
     }
 
     /// Deposits each parcel's unscaled drag impulse and work, negated (the gas's share), with
@@ -980,8 +997,8 @@ impl<const D: usize> CoupledSimulation<D> {
     }
 
     /// The parcels' pressure impulse brought from Pⁿ to the gas's stage mean P̄ at the end of
-    /// the step: Δt times the face form of P̄ − Pⁿ (in `pressure_start`), with the stencils and
-    /// mass of the deposit just made, then the parcel momentum deposited afresh. The pair
+    /// the step: Δt times the face form of P̄ − Pⁿ (in `pressure_start`) with εⁿ and the
+    /// stencils and mass of tⁿ (whose support is εⁿ's, so no face force is lost). The pair
     /// then cancels as the gas took it, stage by stage; conservative only (the end term
     /// counts in either scheme).
     fn kick_pressure_change(&mut self, dt: f64) {
@@ -995,6 +1012,10 @@ impl<const D: usize> CoupledSimulation<D> {
         if !self.options.conservative {
             return;
         }
+        debug_assert!(
+            self.frozen_ids == self.dem.parcels.id,
+            "stencils follow the parcels"
+        );
         let p = &mut self.dem.parcels;
         let frozen_bed = self.options.frozen_bed;
         let (mut impulse, mut work) = ([0.0; D], 0.0);
@@ -1019,21 +1040,6 @@ impl<const D: usize> CoupledSimulation<D> {
             }
         }
         self.transfers.pressure_work += work;
-        if !frozen_bed {
-            self.deposit_momentum();
-        }
-    }
-
-    /// Σ_i w_ic m_i u_i afresh with the current stencils (what [`CoupledSimulation::deposit`]
-    /// gives, bit for bit).
-    fn deposit_momentum(&mut self) {
-        let p = &self.dem.parcels;
-        for (k, field) in self.parcel_momentum.iter_mut().enumerate() {
-            field.iter_mut().for_each(|v| *v = 0.0);
-            for i in 0..p.len() {
-                self.stencils[i].deposit(field, p.mass[i] * p.velocity[i][k]);
-            }
-        }
     }
 
     /// The state of the run for a checkpoint, at a gas-step boundary (after
