@@ -142,18 +142,19 @@ pub fn run(case: &Case, realizations: usize, ctx: &RunContext) -> Result<Ensembl
     output::write_file(&dir.join("case.toml"), &case.to_toml())?;
     let seeds: Vec<u64> = (0..realizations as u64).map(|k| base + k).collect();
     // the manifest first, so that an interrupted ensemble's folder is known as one
-    let started = collect(case, &seeds, dir)?;
+    let started = collect(case, &seeds, &member_numbers(&seeds, dir)?);
     output::write_json(
         &dir.join(MANIFEST),
         &serde_json::to_value(&started).map_err(json)?,
     )?;
     let failures = run_members(case, &seeds, ctx)?;
-    let summary = collect(case, &seeds, dir)?;
+    let members = member_numbers(&seeds, dir)?;
+    let summary = collect(case, &seeds, &members);
     output::write_json(
         &dir.join(MANIFEST),
         &serde_json::to_value(&summary).map_err(json)?,
     )?;
-    write_members_table(&seeds, dir)?;
+    write_members_table(&seeds, &members, dir)?;
     write_figures(case, &seeds, dir)?;
     match failures.into_iter().next() {
         Some(e) => Err(e),
@@ -265,8 +266,11 @@ fn member_numbers(seeds: &[u64], dir: &Path) -> Result<Vec<Option<BTreeMap<Strin
 }
 
 /// The ensemble's statistics over its finished members.
-fn collect(case: &Case, seeds: &[u64], dir: &Path) -> Result<EnsembleSummary> {
-    let members = member_numbers(seeds, dir)?;
+fn collect(
+    case: &Case,
+    seeds: &[u64],
+    members: &[Option<BTreeMap<String, f64>>],
+) -> EnsembleSummary {
     let finished: Vec<&BTreeMap<String, f64>> = members.iter().flatten().collect();
     let keys: std::collections::BTreeSet<&String> =
         finished.iter().flat_map(|m| m.keys()).collect();
@@ -280,7 +284,7 @@ fn collect(case: &Case, seeds: &[u64], dir: &Path) -> Result<EnsembleSummary> {
             (key.clone(), Statistics::of(&values))
         })
         .collect();
-    Ok(EnsembleSummary {
+    EnsembleSummary {
         name: case.name().to_string(),
         model: case.model().to_string(),
         realizations: seeds.len(),
@@ -288,12 +292,15 @@ fn collect(case: &Case, seeds: &[u64], dir: &Path) -> Result<EnsembleSummary> {
         members: seeds.iter().map(|&s| member_folder(s)).collect(),
         finished: finished.len(),
         statistics,
-    })
+    }
 }
 
 /// `members.csv`: one row per finished member, every number of its summary.
-fn write_members_table(seeds: &[u64], dir: &Path) -> Result<()> {
-    let members = member_numbers(seeds, dir)?;
+fn write_members_table(
+    seeds: &[u64],
+    members: &[Option<BTreeMap<String, f64>>],
+    dir: &Path,
+) -> Result<()> {
     let keys: std::collections::BTreeSet<String> = members
         .iter()
         .flatten()
@@ -303,7 +310,7 @@ fn write_members_table(seeds: &[u64], dir: &Path) -> Result<()> {
     header.extend(keys.iter().cloned());
     let header: Vec<&str> = header.iter().map(String::as_str).collect();
     let mut table = CsvWriter::create(&dir.join("members.csv"), &header)?;
-    for (seed, numbers) in seeds.iter().zip(&members) {
+    for (seed, numbers) in seeds.iter().zip(members) {
         let Some(numbers) = numbers else { continue };
         let row: Vec<f64> = keys
             .iter()
