@@ -54,6 +54,31 @@ fn grid<const D: usize>(cells: [usize; D]) -> Grid<D> {
     Grid::new(cells, lower, upper)
 }
 
+/// Asserts |value − expected| < tolerance, naming both.
+#[track_caller]
+fn assert_near(value: f64, expected: f64, tolerance: f64) {
+    assert!(
+        (value - expected).abs() < tolerance,
+        "{value} vs {expected} (tolerance {tolerance:e})"
+    );
+}
+
+/// A test that runs a stencil check on the same grids in 1D, 2D and 3D, walled and periodic
+/// axes mixed (even cell counts, so a checkerboard is a grid mode under every wrap).
+macro_rules! test_on_every_grid {
+    ($test:ident => $check:ident) => {
+        #[test]
+        fn $test() {
+            $check([10], [false]);
+            $check([10], [true]);
+            $check([8, 6], [false, true]);
+            $check([8, 6], [true, true]);
+            $check([6, 4, 6], [true, false, true]);
+            $check([6, 4, 6], [true, true, true]);
+        }
+    };
+}
+
 // ---------------------------------------------------------------------------------------------
 // Cloud-in-cell
 
@@ -81,15 +106,7 @@ fn check_partition_of_unity<const D: usize>(cells: [usize; D], periodic: [bool; 
     }
 }
 
-#[test]
-fn weights_are_a_partition_of_unity_on_interior_cells() {
-    check_partition_of_unity([7], [false]);
-    check_partition_of_unity([7], [true]);
-    check_partition_of_unity([6, 5], [false, true]);
-    check_partition_of_unity([6, 5], [true, false]);
-    check_partition_of_unity([5, 4, 6], [false, true, false]);
-    check_partition_of_unity([5, 4, 6], [true, true, true]);
-}
+test_on_every_grid!(weights_are_a_partition_of_unity_on_interior_cells => check_partition_of_unity);
 
 /// Across the periodic wrap the weight is shared between the last and the first cell, in the
 /// proportions of the distances to their centres.
@@ -135,12 +152,7 @@ fn check_centre_weight<const D: usize>(cells: [usize; D], periodic: [bool; D]) {
     }
 }
 
-#[test]
-fn a_point_at_a_cell_centre_weighs_only_that_cell() {
-    check_centre_weight([6], [false]);
-    check_centre_weight([6, 5], [false, true]);
-    check_centre_weight([4, 5, 3], [true, false, false]);
-}
+test_on_every_grid!(a_point_at_a_cell_centre_weighs_only_that_cell => check_centre_weight);
 
 /// Points in the interior (at least half a cell from every end, so no wrap and no clamp).
 fn interior_points<const D: usize>(grid: &Grid<D>, count: usize) -> Vec<[f64; D]> {
@@ -157,7 +169,10 @@ fn interior_points<const D: usize>(grid: &Grid<D>, count: usize) -> Vec<[f64; D]
         .collect()
 }
 
-fn check_linear_interpolation<const D: usize>(cells: [usize; D], periodic: [bool; D]) {
+/// Interpolation and deposition share the CIC weights, and both are exact to first order
+/// away from the ends: a linear field is interpolated exactly, and a deposited unit point
+/// keeps its centroid at the point.
+fn check_linear_exactness<const D: usize>(cells: [usize; D], periodic: [bool; D]) {
     let grid = grid(cells);
     let slope: [f64; D] = std::array::from_fn(|k| [3.0, -1.7, 0.9][k]);
     let linear = |x: [f64; D]| 2.5 + (0..D).map(|k| slope[k] * x[k]).sum::<f64>();
@@ -165,20 +180,20 @@ fn check_linear_interpolation<const D: usize>(cells: [usize; D], periodic: [bool
     for x in interior_points(&grid, 500) {
         let stencil = Stencil::new(&grid, periodic, x);
         let value = stencil.interpolate(&field);
-        assert!(
-            (value - linear(x)).abs() < 1e-13,
-            "{value} vs {}",
-            linear(x)
-        );
+        assert_near(value, linear(x), 1e-13);
+        let mut deposit = vec![0.0; grid.padded_len()];
+        stencil.deposit(&mut deposit, 1.0);
+        for (k, coordinate) in x.iter().enumerate() {
+            let moment: f64 = grid
+                .interior_indices()
+                .map(|c| deposit[c] * centre_of(&grid, c)[k])
+                .sum();
+            assert_near(moment, *coordinate, 1e-13);
+        }
     }
 }
 
-#[test]
-fn interpolation_reproduces_a_linear_field_in_the_interior() {
-    check_linear_interpolation([9], [false]);
-    check_linear_interpolation([7, 6], [true, false]);
-    check_linear_interpolation([5, 6, 4], [false, true, false]);
-}
+test_on_every_grid!(interpolation_and_deposition_are_exact_for_linear_fields_in_the_interior => check_linear_exactness);
 
 fn check_deposition<const D: usize>(cells: [usize; D], periodic: [bool; D]) {
     let grid = grid(cells);
@@ -192,10 +207,7 @@ fn check_deposition<const D: usize>(cells: [usize; D], periodic: [bool; D]) {
         total += amount;
     }
     let deposited: f64 = grid.interior_indices().map(|c| field[c]).sum();
-    assert!(
-        (deposited - total).abs() < 1e-12 * total,
-        "{deposited} vs {total}"
-    );
+    assert_near(deposited, total, 1e-12 * total);
     let interior: HashSet<usize> = grid.interior_indices().collect();
     assert!(
         (0..field.len()).all(|c| interior.contains(&c) || field[c] == 0.0),
@@ -203,39 +215,7 @@ fn check_deposition<const D: usize>(cells: [usize; D], periodic: [bool; D]) {
     );
 }
 
-#[test]
-fn deposition_conserves_the_total() {
-    check_deposition([8], [false]);
-    check_deposition([8, 5], [false, true]);
-    check_deposition([5, 6, 4], [true, false, true]);
-}
-
-/// CIC conserves the first moment: a deposited unit point has its centroid at the point.
-fn check_first_moment<const D: usize>(cells: [usize; D], periodic: [bool; D]) {
-    let grid = grid(cells);
-    for x in interior_points(&grid, 500) {
-        let mut field = vec![0.0; grid.padded_len()];
-        let stencil = Stencil::new(&grid, periodic, x);
-        stencil.deposit(&mut field, 1.0);
-        for (k, coordinate) in x.iter().enumerate() {
-            let moment: f64 = grid
-                .interior_indices()
-                .map(|c| field[c] * centre_of(&grid, c)[k])
-                .sum();
-            assert!(
-                (moment - coordinate).abs() < 1e-13,
-                "{moment} vs {coordinate}"
-            );
-        }
-    }
-}
-
-#[test]
-fn deposition_conserves_the_first_moment_in_the_interior() {
-    check_first_moment([9], [true]);
-    check_first_moment([7, 6], [false, true]);
-    check_first_moment([5, 6, 4], [false, false, true]);
-}
+test_on_every_grid!(deposition_conserves_the_total => check_deposition);
 
 // ---------------------------------------------------------------------------------------------
 // Smoothing
@@ -250,10 +230,7 @@ fn check_smoothing<const D: usize>(cells: [usize; D], periodic: [bool; D]) {
     let before: f64 = grid.interior_indices().map(|c| field[c]).sum();
     smooth(&grid, periodic, &mut field, &mut scratch);
     let after: f64 = grid.interior_indices().map(|c| field[c]).sum();
-    assert!(
-        (after - before).abs() < 1e-13 * before,
-        "{after} vs {before}"
-    );
+    assert_near(after, before, 1e-13 * before);
     assert!(
         grid.interior_indices().all(|c| field[c].is_finite()),
         "a ghost was read"
@@ -289,15 +266,7 @@ fn check_smoothing<const D: usize>(cells: [usize; D], periodic: [bool; D]) {
     }
 }
 
-#[test]
-fn smoothing_conserves_the_total_and_damps_a_checkerboard() {
-    check_smoothing([10], [false]);
-    check_smoothing([10], [true]);
-    check_smoothing([8, 6], [false, true]);
-    check_smoothing([8, 6], [true, true]);
-    check_smoothing([6, 4, 6], [true, false, true]);
-    check_smoothing([6, 4, 6], [true, true, true]);
-}
+test_on_every_grid!(smoothing_conserves_the_total_and_damps_a_checkerboard => check_smoothing);
 
 // ---------------------------------------------------------------------------------------------
 // Pressure gradient

@@ -19,6 +19,16 @@ fn cmp_pic(name: &str, overrides: &[&str]) -> CmpPicCase {
 }
 
 /// Steps to exactly `t_end`.
+/// A 2D case whose bed is held fixed (`coupling.frozen_bed`), with `overrides`, and its
+/// simulation.
+fn frozen_bed(name: &str, overrides: &[&str]) -> (CmpPicCase, CoupledSimulation<2>) {
+    let mut sets = vec!["coupling.frozen_bed=true"];
+    sets.extend(overrides);
+    let case = cmp_pic(name, &sets);
+    let sim = setup::simulation::<2>(&case).unwrap().0;
+    (case, sim)
+}
+
 fn run_to<const D: usize>(sim: &mut CoupledSimulation<D>, t_end: f64) {
     while sim.time() < t_end * (1.0 - 1e-14) {
         let dt = sim.stable_dt().min(t_end - sim.time());
@@ -38,15 +48,7 @@ fn column(csv: &str, name: &str) -> Vec<f64> {
 #[test]
 fn closed_box_conserves_momentum_and_energy_to_round_off() {
     let dir = common::temp_dir("closed-box");
-    let status = std::process::Command::new(env!("CARGO_BIN_EXE_shockbed"))
-        .args([
-            "run",
-            "--case",
-            "validation/cmp-pic-closed-box",
-            "--quiet",
-            "--out",
-        ])
-        .arg(&dir)
+    let status = common::run_command("validation/cmp-pic-closed-box", &dir, &[])
         .status()
         .unwrap();
     assert!(status.success());
@@ -124,22 +126,20 @@ fn describe<const D: usize>(sim: &CoupledSimulation<D>) -> String {
 fn shock_tube_momentum_budget_closes_to_round_off_in_2d_and_3d() {
     // 2D with Eq. 21's affine map: the parcels' own solid fraction is not the gas's, so
     // only the scaled exchange hands over exactly what the gas gives up
-    let sim = small_shock_tube::<2>(&[]);
+    check_budget_closes::<2>();
+    check_budget_closes::<3>();
+}
+
+/// The parcels took up a tenth of what the gas lost through its ends, and the budget closes.
+fn check_budget_closes<const D: usize>() {
+    let sim = small_shock_tube::<D>(&[]);
     let b = sim.momentum_budget();
     assert!(
         b.parcel_change[0] > 0.1 * b.gas_outflow[0].abs(),
-        "{}",
+        "{D}D: {}",
         describe(&sim)
     );
-    assert!(budget_closes(&b, 1e-10), "2D: {}", describe(&sim));
-    let sim = small_shock_tube::<3>(&[]);
-    let b = sim.momentum_budget();
-    assert!(
-        b.parcel_change[0] > 0.1 * b.gas_outflow[0].abs(),
-        "{}",
-        describe(&sim)
-    );
-    assert!(budget_closes(&b, 1e-10), "3D: {}", describe(&sim));
+    assert!(budget_closes(&b, 1e-10), "{D}D: {}", describe(&sim));
 }
 
 #[test]
@@ -192,17 +192,15 @@ fn shock_tube_gives_the_same_bits_on_one_and_two_threads() {
 
 #[test]
 fn frozen_packed_bed_in_gas_at_rest_stays_at_rest() {
-    let case = cmp_pic(
+    let (case, mut sim) = frozen_bed(
         "cmp-pic/C-1.56-0.5-quick",
         &[
             "initial.gas=\"uniform\"",
-            "coupling.frozen_bed=true",
             "column.length=0.03",
             "column.upstream=0.005",
             "output.probes=[0.0]",
         ],
     );
-    let mut sim = setup::simulation::<2>(&case).unwrap().0;
     let eps = &sim.gas.porosity().eps;
     let grid = sim.gas.grid().clone();
     let spread = grid
@@ -279,21 +277,19 @@ fn parcels_in_a_uniform_stream_relax_with_the_stokes_time() {
 #[test]
 fn shock_through_a_frozen_bed_in_2d_equals_the_1d_gas_solver() {
     // a lattice bed (uniform across the span) held fixed, drag off: only ε couples
-    let case = cmp_pic(
+    let (case, mut sim) = frozen_bed(
         "cmp-pic/C-1.56-0.5-quick",
         &[
             "initial.parcels=\"lattice\"",
             "column.length=0.03",
             "column.upstream=0.02",
             "column.d_min=7.5e-4",
-            "coupling.frozen_bed=true",
             "coupling.drag=\"off\"",
             "parcels.mass_model=\"disc\"",
             "coupling.porosity_map=\"identity\"",
             "output.probes=[0.0]",
         ],
     );
-    let mut sim = setup::simulation::<2>(&case).unwrap().0;
     let grid = sim.gas.grid().clone();
     let eps_bed = sim.gas.porosity().eps[grid.index([30, 2])];
     let nx = grid.cells[0];
@@ -366,21 +362,13 @@ fn shock_through_a_frozen_bed_in_2d_equals_the_1d_gas_solver() {
 #[test]
 fn quick_shock_tube_meets_the_kinematics_and_momentum_checks() {
     let dir = common::temp_dir("quick");
-    let status = std::process::Command::new(env!("CARGO_BIN_EXE_shockbed"))
-        .args([
-            "run",
-            "--case",
-            "cmp-pic/C-1.56-0.5-quick",
-            "--quiet",
-            "--set",
-            "output.vtk=false",
-            "--set",
-            "output.plots=false",
-            "--out",
-        ])
-        .arg(&dir)
-        .status()
-        .unwrap();
+    let status = common::run_command(
+        "cmp-pic/C-1.56-0.5-quick",
+        &dir,
+        &["output.vtk=false", "output.plots=false"],
+    )
+    .status()
+    .unwrap();
     assert!(status.success());
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
@@ -414,7 +402,7 @@ fn gas_through_a_fixed_2d_bed_is_slowed_as_ergun_says_at_the_3d_porosity() {
     // u(t) = A u0 e^{−At} / (A + B u0 (1 − e^{−At})), A = a/(ερ), B = b/(ερ). This is the
     // resistance a steady flow would meet: without docs/physics.md §3.3's normalisation the 2D bed
     // would be 1.3-1.8× too resistant.
-    let case = cmp_pic(
+    let (case, mut sim) = frozen_bed(
         "validation/cmp-pic-closed-box",
         &[
             "column.length=0.01",
@@ -422,12 +410,10 @@ fn gas_through_a_fixed_2d_bed_is_slowed_as_ergun_says_at_the_3d_porosity() {
             "column.d_max=9e-4",
             "parcels.mass_model=\"sphere\"",
             "coupling.porosity_map=\"eq21\"",
-            "coupling.frozen_bed=true",
             "initial.gas_velocity=1.0",
             "numerics.cfl=0.05",
         ],
     );
-    let mut sim = setup::simulation::<2>(&case).unwrap().0;
     let grid = sim.gas.grid().clone();
     let eps = sim.gas.porosity().eps[grid.index([3, 2])];
     let rho = case.gas.p0 / (case.gas.r_gas * case.gas.t0);

@@ -24,23 +24,25 @@ fn scratch(test: &str) -> PathBuf {
     dir
 }
 
-fn tiny_args(out: &Path, extra: &[&str]) -> Vec<String> {
-    let mut a: Vec<String> = [
-        "run",
-        "--case",
-        "cmp-pic/C-1.56-0.5-quick",
-        "--quiet",
-        "--out",
-    ]
-    .iter()
-    .map(|s| s.to_string())
-    .collect();
-    a.push(out.display().to_string());
-    for s in TINY.iter().chain(&["output.parcels=false"]).chain(extra) {
-        a.push("--set".into());
-        a.push(s.to_string());
+/// `words`, then `--out out` and a `--set` for each of `sets`.
+fn args(words: &[&str], out: &Path, sets: &[&str]) -> Vec<String> {
+    let mut a: Vec<String> = words.iter().map(|s| s.to_string()).collect();
+    a.extend(["--out".to_string(), out.display().to_string()]);
+    for s in sets {
+        a.extend(["--set".to_string(), s.to_string()]);
     }
     a
+}
+
+fn tiny_args(out: &Path, extra: &[&str]) -> Vec<String> {
+    let sets: Vec<&str> = TINY
+        .iter()
+        .copied()
+        .chain(["output.parcels=false"])
+        .chain(extra.iter().copied())
+        .collect();
+    let words = ["run", "--case", "cmp-pic/C-1.56-0.5-quick", "--quiet"];
+    args(&words, out, &sets)
 }
 
 fn shockbed(args: &[String]) -> Output {
@@ -48,19 +50,8 @@ fn shockbed(args: &[String]) -> Output {
 }
 
 fn restart(from: &Path, out: &Path, sets: &[&str]) -> Output {
-    let mut a = vec![
-        "run".to_string(),
-        "--quiet".into(),
-        "--restart".into(),
-        from.display().to_string(),
-        "--out".into(),
-        out.display().to_string(),
-    ];
-    for s in sets {
-        a.push("--set".into());
-        a.push(s.to_string());
-    }
-    shockbed(&a)
+    let from = from.display().to_string();
+    shockbed(&args(&["run", "--quiet", "--restart", &from], out, sets))
 }
 
 fn stderr(o: &Output) -> String {
@@ -249,15 +240,15 @@ fn every_run_leaves_a_checkpoint_and_another_case_is_refused() {
     let o = restart(&a, &c, &[]);
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
     // --restart with a case as well: refused by the argument parser
-    let o = shockbed(&[
-        "run".into(),
-        "--case".into(),
-        "cmp-pic/C-1.56-0.5-quick".into(),
-        "--restart".into(),
-        a.display().to_string(),
-        "--out".into(),
-        c.display().to_string(),
-    ]);
+    let from = a.display().to_string();
+    let words = [
+        "run",
+        "--case",
+        "cmp-pic/C-1.56-0.5-quick",
+        "--restart",
+        &from,
+    ];
+    let o = shockbed(&args(&words, &c, &[]));
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     let _ = std::fs::remove_dir_all(&dir);
 }

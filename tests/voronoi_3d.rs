@@ -1,12 +1,11 @@
 //! The 3D radical Voronoi tessellation behind φ_local (docs/physics.md §3.2): exact cells of
-//! two unequal spheres and of the cubic lattices, and a real packing whose cells tile the
-//! box, with and without an empty region the surface cells must reach across.
+//! two unequal spheres and of the cubic lattices (real packings: `tests/parcels_voronoi.rs`).
 
 use std::f64::consts::PI;
 
-use shockbed::parcels::packing::pack;
-use shockbed::parcels::voronoi3d::{laguerre_volumes, local_volume_fraction};
-use shockbed::parcels::{Domain, PackingSpec};
+use shockbed::parcels::Domain;
+use shockbed::parcels::profile::local_fraction;
+use shockbed::parcels::voronoi3d::laguerre_volumes;
 
 /// Two spheres in a periodic 2 × 1 × 1 box: the cells are slabs bounded by radical planes
 /// at t = (d² + r_1² − r_2²)/(2d) from sphere 1 on both sides (d = 1), so
@@ -65,7 +64,7 @@ fn cubic_lattices_give_their_packing_fractions() {
     ];
     for (name, basis, d, expected) in cases {
         let sites = lattice(&basis, n, a, [0.13, 0.29, 0.41]);
-        let phi = local_volume_fraction(&sites, &vec![d; sites.len()], &periodic);
+        let phi = local_fraction(&sites, &vec![d; sites.len()], &periodic);
         for p in phi {
             assert!((p - expected).abs() < 1e-12, "{name}: {p} vs {expected}");
         }
@@ -73,44 +72,7 @@ fn cubic_lattices_give_their_packing_fractions() {
     // walls along x cut the simple cubic cells exactly at the cube faces
     let walled = Domain::<3>::with_walls(box_, [false, true, true]);
     let sites = lattice(&[[0.5, 0.0, 0.0]], n, a, [0.0, 0.29, 0.41]);
-    for p in local_volume_fraction(&sites, &vec![a; sites.len()], &walled) {
+    for p in local_fraction(&sites, &vec![a; sites.len()], &walled) {
         assert!((p - PI / 6.0).abs() < 1e-12, "{p}");
     }
-}
-
-/// A packing of the paper's parcels (walls in x, periodic in y and z): the cells tile the
-/// box, each sphere is nearly inside its own cell (φ_local < 1 up to the 1 % overlaps; the
-/// loosest, a rattler or a sphere by a wall, near 0.27),
-/// and the volume-weighted mean of φ_local is the packing fraction. The same spheres in a
-/// box twice as long leave an empty half that the cells at the free surface fill.
-#[test]
-fn laguerre_cells_tile_a_packed_column() {
-    let spec = PackingSpec::<3>::paper_parcels([6e-3, 3e-3, 3e-3], [false, true, true], 0.55, 5);
-    let packing = pack(&spec).expect("packs");
-    let p = &packing.parcels;
-    let volumes = laguerre_volumes(&p.position, &p.diameter, &packing.domain);
-    let total: f64 = volumes.iter().sum();
-    let box_volume = packing.domain.measure();
-    assert!(
-        (total - box_volume).abs() < 1e-9 * box_volume,
-        "Σ V = {total:e} vs {box_volume:e}"
-    );
-    let phi = local_volume_fraction(&p.position, &p.diameter, &packing.domain);
-    let largest = phi.iter().fold(0.0f64, |a, &b| a.max(b));
-    let smallest = phi.iter().fold(1.0f64, |a, &b| a.min(b));
-    assert!(
-        smallest > 0.2 && largest < 1.03,
-        "φ_local in [{smallest}, {largest}]"
-    );
-    let solid: f64 = phi.iter().zip(&volumes).map(|(f, v)| f * v).sum();
-    assert!((solid / total - packing.phi_achieved).abs() < 1e-12);
-
-    let longer = Domain::<3>::with_walls([12e-3, 3e-3, 3e-3], [false, true, true]);
-    let volumes = laguerre_volumes(&p.position, &p.diameter, &longer);
-    let total: f64 = volumes.iter().sum();
-    assert!(
-        (total - longer.measure()).abs() < 1e-9 * longer.measure(),
-        "Σ V = {total:e} vs {:e}",
-        longer.measure()
-    );
 }

@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use super::common::{Numerics, NumericsModel};
 use super::keys::{self, Field, Slot, absent};
+use super::table::keyword;
 use super::{Invalid, require_open, require_positive};
 use crate::parcels::packing::PackingSpec;
 use crate::parcels::{self, ContactLaw};
@@ -240,15 +241,15 @@ impl<M: ColumnModel> Column<M> {
     }
 }
 
-/// How a parcel's mass follows from its diameter (`parcels.mass_model`); the solver's
-/// [`parcels::MassModel`] with the thickness is [`ParcelTable::model`].
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum MassModel {
-    /// ρ_p π d³/6 (the paper's parcels are spheres).
-    Sphere,
-    /// ρ_p π d²/4 · h with h = `parcels.disc_thickness` (2D only).
-    Disc,
+keyword! {
+    /// How a parcel's mass follows from its diameter (`parcels.mass_model`); the solver's
+    /// [`parcels::MassModel`] with the thickness is [`ParcelTable::model`].
+    pub enum MassModel {
+        /// ρ_p π d³/6 (the paper's parcels are spheres).
+        Sphere,
+        /// ρ_p π d²/4 · h with h = `parcels.disc_thickness` (2D only).
+        Disc,
+    }
 }
 
 /// `[parcels]`: what a parcel weighs.

@@ -12,6 +12,7 @@ use super::common::{
     GasProperties, Numerics, NumericsModel, Shock, ShockModel, require_steps_or_end,
 };
 use super::keys::Field;
+use super::table::keyword;
 use super::{Invalid, Validate, num, require_open, require_positive};
 use crate::coupling::DragKind;
 use crate::gas::min_cells;
@@ -51,16 +52,16 @@ pub struct CmpPicCase {
     /// `[coupling]`.
     #[serde(default)]
     pub coupling: Coupling,
-    /// `[boundary]`.
+    /// `[boundary]`: the gas ends along x.
     #[serde(default)]
     pub boundary: Boundary,
-    /// `[initial]`.
+    /// `[initial]`: the shock tube or the closed box, how the column is filled, the seed.
     #[serde(default)]
     pub initial: Initial,
-    /// `[time]`.
+    /// `[time]`: the end time and the stop at the column's end.
     #[serde(default)]
     pub time: Time,
-    /// `[output]`.
+    /// `[output]`: snapshots, history, checkpoints and plots.
     #[serde(default)]
     pub output: Output,
 }
@@ -94,36 +95,36 @@ impl Default for GridTable {
     }
 }
 
-/// `coupling.drag`: how the exchange is integrated over a gas step.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum DragIntegration {
-    /// Explicit, with the drag time-step limit Δt ≤ 0.5 ε ρ_f / β.
-    Explicit,
-    /// Per-cell exact relaxation of the slip with frozen D (no drag limit).
-    Implicit,
-    /// No drag at all (tests of the porosity coupling alone).
-    Off,
+keyword! {
+    /// `coupling.drag`: how the exchange is integrated over a gas step.
+    pub enum DragIntegration {
+        /// Explicit, with the drag time-step limit Δt ≤ 0.5 ε ρ_f / β.
+        Explicit,
+        /// Per-cell exact relaxation of the slip with frozen D (no drag limit).
+        Implicit,
+        /// No drag at all (tests of the porosity coupling alone).
+        Off,
+    }
 }
 
-/// `coupling.energy_nozzling`: the energy source of the porosity field.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum EnergyNozzling {
-    /// The paper's Eq 3: P ū_p·∇ε.
-    Paper,
-    /// Energy-conserving −P (ε^{n+1} − ε^n)/Δt.
-    Pdv,
+keyword! {
+    /// `coupling.energy_nozzling`: the energy source of the porosity field.
+    pub enum EnergyNozzling {
+        /// The paper's Eq 3: P ū_p·∇ε.
+        Paper,
+        /// Energy-conserving −P (ε^{n+1} − ε^n)/Δt.
+        Pdv,
+    }
 }
 
-/// `coupling.porosity_map`: how the deposited 2D porosity becomes the gas's ε.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum PorosityMap {
-    /// Eq. 21 with the knee (2D), identity in 3D.
-    Eq21,
-    /// ε = 1 − φ in any dimension.
-    Identity,
+keyword! {
+    /// `coupling.porosity_map`: how the deposited 2D porosity becomes the gas's ε.
+    pub enum PorosityMap {
+        /// Eq. 21 with the knee (2D), identity in 3D.
+        Eq21,
+        /// ε = 1 − φ in any dimension.
+        Identity,
+    }
 }
 
 /// `[coupling]`: SPEC §3.3.
@@ -168,17 +169,17 @@ impl Default for Coupling {
     }
 }
 
-/// Gas boundary at an end of the tube.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum EndKind {
-    /// Zero gradient, non-reflective (SPEC §3.4).
-    Transmissive,
-    /// Holds the gas that starts next to it: the post-shock state behind a shock, the
-    /// uniform state otherwise (upstream end only).
-    Inflow,
-    /// Wraps along x (both ends; the closed box).
-    Periodic,
+keyword! {
+    /// Gas boundary at an end of the tube.
+    pub enum EndKind {
+        /// Zero gradient, non-reflective (SPEC §3.4).
+        Transmissive,
+        /// Holds the gas that starts next to it: the post-shock state behind a shock, the
+        /// uniform state otherwise (upstream end only).
+        Inflow,
+        /// Wraps along x (both ends; the closed box).
+        Periodic,
+    }
 }
 
 /// `[boundary]`: the gas ends along x; the span is periodic. The parcels are held at the
@@ -201,26 +202,26 @@ impl Default for Boundary {
     }
 }
 
-/// `initial.parcels`: how the column is filled.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Arrangement {
-    /// A packing by radius expansion at the column's target fraction, let settle.
-    Packing,
-    /// One parcel of diameter d_min at every cell centre of the column (uniform ε across
-    /// the span; with periodic ends, the closed box of SPEC §3.3's conservation test).
-    Lattice,
+keyword! {
+    /// `initial.parcels`: how the column is filled.
+    pub enum Arrangement {
+        /// A packing by radius expansion at the column's target fraction, let settle.
+        Packing,
+        /// One parcel of diameter d_min at every cell centre of the column (uniform ε across
+        /// the span; with periodic ends, the closed box of SPEC §3.3's conservation test).
+        Lattice,
+    }
 }
 
-/// `initial.gas`: what the gas does at t = 0.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum GasStart {
-    /// A shock of Mach `shock.mach` at `shock.offset` upstream of the column face, moving
-    /// into gas at P0, T0 at rest (the paper's case).
-    Shock,
-    /// P0, T0 everywhere, moving at `initial.gas_velocity` along x.
-    Uniform,
+keyword! {
+    /// `initial.gas`: what the gas does at t = 0.
+    pub enum GasStart {
+        /// A shock of Mach `shock.mach` at `shock.offset` upstream of the column face, moving
+        /// into gas at P0, T0 at rest (the paper's case).
+        Shock,
+        /// P0, T0 everywhere, moving at `initial.gas_velocity` along x.
+        Uniform,
+    }
 }
 
 /// `[initial]`.

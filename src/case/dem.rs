@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 use super::bed::{Bed, Column, ColumnModel, Contact, PackingTable, ParcelTable};
 use super::common::{Numerics, NumericsModel};
 use super::keys::{Absent, Field};
-use super::table::table;
+use super::table::{keyword, table};
 use super::{Invalid, Validate, require_name, require_positive, require_zero_or_positive};
 
 /// A complete DEM case; every table has the documented defaults (the paper's C-1.56-0.5 bed).
@@ -28,19 +28,19 @@ pub struct DemCase {
     /// `[numerics]`: the DEM's keys.
     #[serde(default)]
     pub numerics: Numerics<DemCase>,
-    /// `[packing]`.
+    /// `[packing]`: the radius-expansion packing's tolerances.
     #[serde(default)]
     pub packing: PackingTable,
-    /// `[boundary]`.
+    /// `[boundary]`: walls or periodic ends along x, and a piston.
     #[serde(default)]
     pub boundary: Boundary,
-    /// `[initial]`.
+    /// `[initial]`: a packing or a binary collision, and the seed.
     #[serde(default)]
     pub initial: Initial,
-    /// `[time]`.
+    /// `[time]`: how long after the setup.
     #[serde(default)]
     pub time: Time,
-    /// `[output]`.
+    /// `[output]`: snapshot times, profile bins and plots.
     #[serde(default)]
     pub output: Output,
 }
@@ -56,14 +56,14 @@ impl NumericsModel for DemCase {
     type Dem<T: Field> = T;
 }
 
-/// Ends of the column along x.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum XBoundary {
-    /// Plane walls at x = 0 and x = length.
-    Walls,
-    /// Periodic along x too (a fully periodic box).
-    Periodic,
+keyword! {
+    /// Ends of the column along x.
+    pub enum XBoundary {
+        /// Plane walls at x = 0 and x = length.
+        Walls,
+        /// Periodic along x too (a fully periodic box).
+        Periodic,
+    }
 }
 
 table! {
@@ -76,15 +76,15 @@ table! {
     }
 }
 
-/// How the parcels start.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Setup {
-    /// A packing by radius expansion at the column's target fraction.
-    Packing,
-    /// Two parcels (d_min and d_max) head-on at the column centre, and a d_min parcel
-    /// against the wall at x = 0, each approaching at `initial.speed`.
-    Collision,
+keyword! {
+    /// How the parcels start.
+    pub enum Setup {
+        /// A packing by radius expansion at the column's target fraction.
+        Packing,
+        /// Two parcels (d_min and d_max) head-on at the column centre, and a d_min parcel
+        /// against the wall at x = 0, each approaching at `initial.speed`.
+        Collision,
+    }
 }
 
 table! {

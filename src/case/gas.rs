@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize, Serializer};
 
 use super::common::{GasProperties, Numerics, NumericsModel, require_steps_or_end};
 use super::keys::{Absent, Field};
-use super::table::table;
+use super::table::{keyword, table};
 use super::{Invalid, Validate, require_positive};
 use crate::gas::{MIN_CELLS, MIN_CELLS_PERIODIC, min_cells};
 
@@ -109,19 +109,19 @@ pub struct StateSpec {
     pub p: f64,
 }
 
-/// What fills the domain at t = 0 (planar along x).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum InitialKind {
-    /// `left` for x < position, `right` beyond.
-    Riemann,
-    /// A shock of Mach `mach` at `position` moving towards +x into gas at P0, T0 at rest; the
-    /// state behind it from Rankine-Hugoniot.
-    Shock,
-    /// `ρ = state.rho (1 + amplitude sin(2π (x − origin) / wavelength))`, uniform u and p.
-    DensityWave,
-    /// `state` everywhere.
-    Uniform,
+keyword! {
+    /// What fills the domain at t = 0 (planar along x).
+    pub enum InitialKind {
+        /// `left` for x < position, `right` beyond.
+        Riemann,
+        /// A shock of Mach `mach` at `position` moving towards +x into gas at P0, T0 at rest; the
+        /// state behind it from Rankine-Hugoniot.
+        Shock,
+        /// `ρ = state.rho (1 + amplitude sin(2π (x − origin) / wavelength))`, uniform u and p.
+        DensityWave,
+        /// `state` everywhere.
+        Uniform,
+    }
 }
 
 table! {
@@ -159,16 +159,16 @@ table! {
     }
 }
 
-/// Shape of the porosity field ε(x).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum PorosityProfile {
-    /// ε = value.
-    Uniform,
-    /// ε = left for x < position, right beyond.
-    Step,
-    /// `left + (right − left)(1 + tanh((x − position)/width))/2`.
-    Smooth,
+keyword! {
+    /// Shape of the porosity field ε(x).
+    pub enum PorosityProfile {
+        /// ε = value.
+        Uniform,
+        /// ε = left for x < position, right beyond.
+        Step,
+        /// `left + (right − left)(1 + tanh((x − position)/width))/2`.
+        Smooth,
+    }
 }
 
 table! {
@@ -189,18 +189,18 @@ table! {
     }
 }
 
-/// What one face of the box does.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum BoundaryKind {
-    /// Zero gradient, non-reflective.
-    Transmissive,
-    /// A slip wall: mirrored state, normal velocity reversed.
-    Reflective,
-    /// Wraps to the opposite face (set on both faces of the axis).
-    Periodic,
-    /// Holds the state `boundary.inflow` (or the initial state next to the face).
-    Inflow,
+keyword! {
+    /// What one face of the box does.
+    pub enum BoundaryKind {
+        /// Zero gradient, non-reflective.
+        Transmissive,
+        /// A slip wall: mirrored state, normal velocity reversed.
+        Reflective,
+        /// Wraps to the opposite face (set on both faces of the axis).
+        Periodic,
+        /// Holds the state `boundary.inflow` (or the initial state next to the face).
+        Inflow,
+    }
 }
 
 table! {

@@ -4,7 +4,7 @@ use serde::{Deserialize, Serialize};
 
 use super::common::{GasProperties, Shock, ShockModel};
 use super::keys::{Absent, Field};
-use super::table::table;
+use super::table::{keyword, table};
 use super::{Invalid, Validate, num, require_name, require_open, require_positive};
 use crate::infiltration::Scheme;
 
@@ -69,14 +69,14 @@ table! {
     }
 }
 
-/// Sign of the particle-advection term of Eq. 12.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Advection {
-    /// `−∂x[εP(u_p − u_comp)]`, derived in docs/physics.md (SPEC §2).
-    Corrected,
-    /// `+∂x[εP(u_p − u_comp)]` as the paper prints it (Eqs 12, A1, A2, A9): gives no plateau.
-    AsPrinted,
+keyword! {
+    /// Sign of the particle-advection term of Eq. 12.
+    pub enum Advection {
+        /// `−∂x[εP(u_p − u_comp)]`, derived in docs/physics.md (SPEC §2).
+        Corrected,
+        /// `+∂x[εP(u_p − u_comp)]` as the paper prints it (Eqs 12, A1, A2, A9): gives no plateau.
+        AsPrinted,
+    }
 }
 
 table! {

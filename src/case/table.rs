@@ -1,4 +1,5 @@
-//! `table!`: a case-file table declared once, each key with its doc, type and default.
+//! `table!`: a case-file table declared once, each key with its doc, type and default;
+//! `keyword!`: the keywords a key takes.
 
 /// Declares a table of a case file: a struct whose keys are all optional (a missing key
 /// takes its default) and unknown keys refused (`deny_unknown_fields`), with its `Default`
@@ -37,3 +38,29 @@ macro_rules! table {
     };
 }
 pub(super) use table;
+
+/// Declares the keywords a case-file key takes: a unit enum whose variants are spelled in
+/// kebab case (`FirstOrder` is `"first-order"`), copyable and comparable. Variant attributes
+/// (`#[serde(rename = "R")]`) pass through.
+macro_rules! keyword {
+    (
+        $(#[$attr:meta])*
+        pub enum $name:ident {
+            $(
+                $(#[$variant_attr:meta])*
+                $variant:ident
+            ),* $(,)?
+        }
+    ) => {
+        $(#[$attr])*
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+        #[serde(rename_all = "kebab-case")]
+        pub enum $name {
+            $(
+                $(#[$variant_attr])*
+                $variant,
+            )*
+        }
+    };
+}
+pub(super) use keyword;

@@ -51,11 +51,10 @@ impl Profile {
     }
 }
 
-/// φ_local per parcel: its solid measure over its radical (Laguerre) Voronoi cell, the
-/// disc area over the polygon in 2D ([`voronoi`]), the sphere volume over the polyhedron in
-/// 3D ([`voronoi3d`]) (docs/physics.md §3.2). The cells tile the box, walls and periodic
-/// axes included, so the cell-volume-weighted mean of φ_local is the box's fraction.
-pub fn local_fraction<const D: usize>(
+/// The radical (Laguerre) Voronoi cell of each parcel: its area in 2D ([`voronoi`]), its
+/// volume in 3D ([`voronoi3d`]) (docs/physics.md §3.2). The cells tile the box, walls and
+/// periodic axes included.
+pub fn laguerre_measures<const D: usize>(
     position: &[[f64; D]],
     diameter: &[f64],
     domain: &Domain<D>,
@@ -70,14 +69,31 @@ pub fn local_fraction<const D: usize>(
             walls: Vec::new(),
         }
     }
-    if D == 2 {
-        let planar: Vec<[f64; 2]> = position.iter().map(|x| [x[0], x[1]]).collect();
-        voronoi::local_volume_fraction(&planar, diameter, &axes::<D, 2>(domain))
-    } else {
-        let spatial: Vec<[f64; 3]> = position
+    /// The first `N` coordinates of each position.
+    fn leading<const D: usize, const N: usize>(position: &[[f64; D]]) -> Vec<[f64; N]> {
+        position
             .iter()
             .map(|x| std::array::from_fn(|k| x[k]))
-            .collect();
-        voronoi3d::local_volume_fraction(&spatial, diameter, &axes::<D, 3>(domain))
+            .collect()
     }
+    if D == 2 {
+        voronoi::laguerre_areas(&leading(position), diameter, &axes::<D, 2>(domain))
+    } else {
+        voronoi3d::laguerre_volumes(&leading(position), diameter, &axes::<D, 3>(domain))
+    }
+}
+
+/// φ_local per parcel: its solid measure (disc area, sphere volume) over its Laguerre cell
+/// ([`laguerre_measures`]), so the cell-measure-weighted mean of φ_local is the box's
+/// fraction.
+pub fn local_fraction<const D: usize>(
+    position: &[[f64; D]],
+    diameter: &[f64],
+    domain: &Domain<D>,
+) -> Vec<f64> {
+    laguerre_measures(position, diameter, domain)
+        .iter()
+        .zip(diameter)
+        .map(|(cell, &d)| contact_measure::<D>(d) / cell)
+        .collect()
 }

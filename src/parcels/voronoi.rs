@@ -8,7 +8,6 @@
 //! neighbours, with a security radius that proves no farther disc can cut it.
 
 use rayon::prelude::*;
-use std::f64::consts::PI;
 
 use super::boundary::Domain;
 use super::cell_list::{CHUNK, CellGrid};
@@ -33,19 +32,6 @@ pub fn laguerre_areas(positions: &[[f64; 2]], diameters: &[f64], domain: &Domain
             }
         });
     areas
-}
-
-/// Local solid fraction φ_i = π d_i²/4 / A_i of each disc.
-pub fn local_volume_fraction(
-    positions: &[[f64; 2]],
-    diameters: &[f64],
-    domain: &Domain<2>,
-) -> Vec<f64> {
-    laguerre_areas(positions, diameters, domain)
-        .iter()
-        .zip(diameters)
-        .map(|(a, d)| PI * d * d / 4.0 / a)
-        .collect()
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -174,10 +160,10 @@ mod tests {
         assert!((areas[1] - (2.0 - expected)).abs() < 1e-12, "{areas:?}");
     }
 
-    /// Monodisperse triangular lattice touching discs: every cell is the hexagon of area
-    /// (√3/2) d², φ_local = π/(2√3) = 0.9069.
+    /// Monodisperse triangular lattice of touching discs: every cell is the hexagon of area
+    /// (√3/2) d² (so φ_local = π/(2√3) = 0.9069).
     #[test]
-    fn hexagonal_lattice_gives_the_hexagonal_fraction() {
+    fn hexagonal_lattice_gives_hexagonal_cells() {
         let (d, nx, ny) = (1.0, 8, 6);
         let height = 3f64.sqrt() / 2.0 * d;
         let domain = Domain::<2>::with_walls([nx as f64 * d, ny as f64 * height], [true, true]);
@@ -188,9 +174,9 @@ mod tests {
                 positions.push([col as f64 * d + shift + 0.1, row as f64 * height + 0.2]);
             }
         }
-        let phi = local_volume_fraction(&positions, &vec![d; positions.len()], &domain);
-        for p in phi {
-            assert!((p - PI / (2.0 * 3f64.sqrt())).abs() < 1e-12, "{p}");
+        let hexagon = 3f64.sqrt() / 2.0 * d * d;
+        for area in laguerre_areas(&positions, &vec![d; positions.len()], &domain) {
+            assert!((area - hexagon).abs() < 1e-12, "{area}");
         }
     }
 }

@@ -8,7 +8,6 @@
 //! the wall as the tessellation says, at the cost of that surface only.
 
 use rayon::prelude::*;
-use std::f64::consts::PI;
 
 use super::boundary::Domain;
 use super::cell_list::{CHUNK, CellGrid};
@@ -224,19 +223,6 @@ pub fn laguerre_volumes(positions: &[[f64; 3]], diameters: &[f64], domain: &Doma
             }
         });
     volumes
-}
-
-/// Local solid fraction φ_i = π d_i³/6 / V_i of each sphere.
-pub fn local_volume_fraction(
-    positions: &[[f64; 3]],
-    diameters: &[f64],
-    domain: &Domain<3>,
-) -> Vec<f64> {
-    laguerre_volumes(positions, diameters, domain)
-        .iter()
-        .zip(diameters)
-        .map(|(v, d)| PI * d * d * d / 6.0 / v)
-        .collect()
 }
 
 impl Tessellation<'_> {

@@ -100,6 +100,30 @@ pub fn parcels<const D: usize>(case: &CmpPicCase) -> Result<(Parcels<D>, Domain<
     }
 }
 
+/// The gas ends along x (an inflow end holds `upstream`); the span is periodic.
+fn boundaries<const D: usize>(case: &CmpPicCase, upstream: Slab) -> Boundaries<D> {
+    let end = |kind: EndKind| match kind {
+        EndKind::Transmissive => Boundary::Transmissive,
+        EndKind::Periodic => Boundary::Periodic,
+        EndKind::Inflow => Boundary::Inflow(InflowState {
+            rho: upstream.rho,
+            u: upstream.u,
+            p: upstream.p,
+        }),
+    };
+    let axis = |k: usize, kind: EndKind| {
+        if k == 0 {
+            end(kind)
+        } else {
+            Boundary::Periodic
+        }
+    };
+    Boundaries {
+        low: std::array::from_fn(|k| axis(k, case.boundary.upstream)),
+        high: std::array::from_fn(|k| axis(k, case.boundary.downstream)),
+    }
+}
+
 /// The gas solver of a case at t = 0, before the parcels give it their porosity.
 pub fn gas_solver<const D: usize>(case: &CmpPicCase) -> Result<Solver<D>> {
     let gas = ideal_gas(case);
@@ -117,31 +141,7 @@ pub fn gas_solver<const D: usize>(case: &CmpPicCase) -> Result<Solver<D>> {
     } else {
         behind
     };
-    let end = |kind: EndKind| match kind {
-        EndKind::Transmissive => Boundary::Transmissive,
-        EndKind::Periodic => Boundary::Periodic,
-        EndKind::Inflow => Boundary::Inflow(InflowState {
-            rho: upstream.rho,
-            u: upstream.u,
-            p: upstream.p,
-        }),
-    };
-    let boundaries = Boundaries {
-        low: std::array::from_fn(|k| {
-            if k == 0 {
-                end(case.boundary.upstream)
-            } else {
-                Boundary::Periodic
-            }
-        }),
-        high: std::array::from_fn(|k| {
-            if k == 0 {
-                end(case.boundary.downstream)
-            } else {
-                Boundary::Periodic
-            }
-        }),
-    };
+    let boundaries = boundaries::<D>(case, upstream);
     let porosity = Porosity::new(&grid, &boundaries, |_| 1.0);
     let reference = if uniform { ahead } else { behind };
     let scales = Scales {

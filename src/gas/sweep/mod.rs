@@ -158,12 +158,15 @@ fn block_rows<const D: usize>(
 /// x-flux divergence, each transverse one, then the nozzling and interphase sources.
 #[inline(always)]
 fn sweep_block<const D: usize, R: Reconstruction, S: RiemannSolver<D>>(
-    ctx: &Ctx<'_, D>,
-    block: &Range<usize>,
+    task: Task<'_, D>,
     scratch: &mut Scratch<D>,
-    target: &SharedMut<D>,
-    update: Update,
 ) -> Outflow {
+    let Task {
+        ctx,
+        block,
+        target,
+        update,
+    } = task;
     let grid = ctx.grid;
     let (rows, x0, len) = block_rows(grid, block);
     let mut outflow = Outflow::default();
@@ -267,7 +270,13 @@ impl<const D: usize> Sweeper<D> {
             .map(|block| {
                 let popped = pool.lock().unwrap_or_else(|e| e.into_inner()).pop();
                 let mut scratch = popped.unwrap_or_else(|| Scratch::new(ctx.grid, block_len));
-                let out = sweep(ctx, block, &mut scratch, &target, update);
+                let task = Task {
+                    ctx,
+                    block,
+                    target: &target,
+                    update,
+                };
+                let out = sweep(task, &mut scratch);
                 pool.lock().unwrap_or_else(|e| e.into_inner()).push(scratch);
                 out
             })
@@ -374,8 +383,16 @@ impl<const D: usize> Sweeper<D> {
 }
 
 /// The sweep, instantiated for the chosen schemes.
-type SweepFn<const D: usize> =
-    fn(&Ctx<'_, D>, &Range<usize>, &mut Scratch<D>, &SharedMut<D>, Update) -> Outflow;
+type SweepFn<const D: usize> = fn(Task<'_, D>, &mut Scratch<D>) -> Outflow;
+
+/// One block of one sweep: what to read, which rows, where and how to write.
+#[derive(Clone, Copy)]
+struct Task<'a, const D: usize> {
+    ctx: &'a Ctx<'a, D>,
+    block: &'a Range<usize>,
+    target: &'a SharedMut<D>,
+    update: Update,
+}
 
 impl Outflow {
     /// Adds `sign × Σ_f flux[f]` over `faces` (sign carries the face area and direction).
@@ -395,40 +412,25 @@ impl Outflow {
 fn sweep_for<const D: usize>(numerics: &Numerics) -> SweepFn<D> {
     // One instantiation per instruction set; `$feature` is a string literal.
     macro_rules! isa {
-        ($name:ident, $entry:ident, $feature:literal, $r:ty, $s:ty) => {
+        ($name:ident, $feature:literal, $r:ty, $s:ty) => {{
             #[target_feature(enable = $feature)]
-            fn $name<const D: usize>(
-                ctx: &Ctx<'_, D>,
-                block: &Range<usize>,
-                scratch: &mut Scratch<D>,
-                target: &SharedMut<D>,
-                update: Update,
-            ) -> Outflow {
-                sweep_block::<D, $r, $s>(ctx, block, scratch, target, update)
+            fn $name<const D: usize>(task: Task<'_, D>, scratch: &mut Scratch<D>) -> Outflow {
+                sweep_block::<D, $r, $s>(task, scratch)
             }
-            fn $entry<const D: usize>(
-                ctx: &Ctx<'_, D>,
-                block: &Range<usize>,
-                scratch: &mut Scratch<D>,
-                target: &SharedMut<D>,
-                update: Update,
-            ) -> Outflow {
-                // SAFETY: only chosen after detecting the feature at run time.
-                unsafe { $name::<D>(ctx, block, scratch, target, update) }
-            }
-        };
+            // SAFETY: only chosen after detecting the feature at run time.
+            let entry: SweepFn<D> = |task, scratch| unsafe { $name::<D>(task, scratch) };
+            entry
+        }};
     }
     macro_rules! pick {
         ($r:ty, $s:ty) => {{
             #[cfg(target_arch = "x86_64")]
             {
-                isa!(avx512, avx512_entry, "avx512f", $r, $s);
-                isa!(avx2, avx2_entry, "avx2", $r, $s);
                 if std::arch::is_x86_feature_detected!("avx512f") {
-                    return avx512_entry::<D>;
+                    return isa!(avx512, "avx512f", $r, $s);
                 }
                 if std::arch::is_x86_feature_detected!("avx2") {
-                    return avx2_entry::<D>;
+                    return isa!(avx2, "avx2", $r, $s);
                 }
             }
             sweep_block::<D, $r, $s>
