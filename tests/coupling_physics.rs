@@ -359,39 +359,59 @@ fn shock_through_a_frozen_bed_in_2d_equals_the_1d_gas_solver() {
     );
 }
 
+/// An ensemble of four packings of the quick case (seeds 1-4), judged by its statistics,
+/// never by one member. The 0.1 m column is too short for a steady front (w_CF keeps
+/// growing), so the jump conditions are bounds here; docs/validation.md has the full-size
+/// ensembles. Measured (5 members, seeds 1-5): the momentum check −12 ± 5 % (mean ±
+/// standard error), the kinematics check +19 ± 3 %, which is φ_comp wrong by only 1.1 %: in
+/// 2D the discs compact from 0.77 to 0.83, and 1 − φ0/φ_comp multiplies an error of φ_comp
+/// by φ0/(φ_comp − φ0) ≈ 15.
 #[test]
-fn quick_shock_tube_meets_the_kinematics_and_momentum_checks() {
-    let dir = common::temp_dir("quick");
+fn quick_shock_tube_ensemble_meets_the_jump_conditions() {
+    let dir = common::temp_dir("quick-ensemble");
     let status = common::run_command(
         "cmp-pic/C-1.56-0.5-quick",
         &dir,
-        &["output.vtk=false", "output.plots=false"],
+        &[
+            "output.vtk=false",
+            "output.plots=false",
+            "output.parcels=false",
+        ],
     )
+    .args(["--realizations", "4"])
     .status()
     .unwrap();
     assert!(status.success());
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
-    // One packing decides these (issue 10): with the conservative exchange seeds 1-3 give
-    // the kinematics check +7 / +6 / +32 % and the momentum check +15 / −7 / −16 % (the
-    // earlier exchange: +7 / +22 / +24 % and +3 / −26 / −21 %), and a change of the parcels'
-    // momentum by 0.06 % moved seed 1's momentum check from +10 to +15 %: a gross bound on
-    // momentum until the ensemble diagnostics replace this single-seed test.
-    for (check, tolerance) in [("check_kinematics", 0.1), ("check_momentum", 0.25)] {
-        let e = summary[check]["rel_error"].as_f64().unwrap();
-        assert!(e.abs() < tolerance, "{check}: {}", summary[check]);
-    }
-    // what the run can promise whatever the packing: its momentum budget closes
-    let budget = summary["momentum_budget"]["rel_error"].as_f64().unwrap();
-    assert!(
-        budget < 1e-10,
-        "momentum budget: {}",
-        summary["momentum_budget"]
+    let ensemble: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("ensemble.json")).unwrap()).unwrap();
+    let stat = |key: &str, what: &str| ensemble["statistics"][key][what].as_f64().unwrap();
+    // what every member promises, whatever its packing: its momentum budget closes
+    let worst_budget = stat("momentum_budget.rel_error", "max");
+    assert!(worst_budget < 1e-10, "momentum budget: {worst_budget}");
+    // momentum: u_comp V_CF = (P_upstream − P0)/(ρ_p φ0,eff), within 10 % plus 3 standard
+    // errors
+    let (mean, stderr) = (
+        stat("check_momentum.rel_error", "mean"),
+        stat("check_momentum.rel_error", "stderr"),
     );
-    // φ_comp stays below Table 1's 0.676 in 2D (docs/physics.md §1) but the bed does compact
-    let phi0 = summary["phi0_measured"].as_f64().unwrap();
-    let phi_comp = summary["phi_comp_measured"].as_f64().unwrap();
-    assert!(phi_comp > phi0 + 0.02, "φ0 {phi0}, φ_comp {phi_comp}");
+    assert!(
+        mean.abs() < 0.1 + 3.0 * stderr,
+        "momentum check {mean} ± {stderr}"
+    );
+    // mass: the compacted fraction that u_comp/V_CF implies, φ0/(1 − u/V), is the one
+    // measured behind the front, within 2 %
+    let phi0 = stat("phi0_measured", "mean");
+    let phi_comp = stat("phi_comp_measured", "mean");
+    let implied = phi0 / (1.0 - stat("check_kinematics.measured", "mean"));
+    assert!(
+        (implied / phi_comp - 1.0).abs() < 0.02,
+        "φ0 {phi0}: φ_comp {phi_comp} measured, {implied} from u_comp / V_CF"
+    );
+    // the bed compacts, below the jamming of discs (docs/physics.md §1)
+    assert!(
+        phi_comp > phi0 + 0.02 && phi_comp < 0.85,
+        "φ0 {phi0}, φ_comp {phi_comp}"
+    );
 }
 
 #[test]

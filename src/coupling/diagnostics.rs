@@ -2,25 +2,18 @@
 //! compaction front (tail, centre, head), u_comp, φ_comp, the plateau and the spikes, and
 //! the steady-window averages of a run.
 
+use super::erf_fit::{self, ErfFit};
 use super::stepper::CoupledSimulation;
+use crate::gas::profile::Profile as GasProfile;
 
-/// Span-averaged fields along x at the gas cell centres.
-#[derive(Clone, Debug, Default, PartialEq)]
+/// Span-averaged fields along x at the gas cell centres: the gas solver's profile and the
+/// parcels'.
+#[derive(Clone, Debug, PartialEq)]
 pub struct Profile {
-    /// Cell centres (m).
-    pub x: Vec<f64>,
-    /// Pressure (Pa).
-    pub p: Vec<f64>,
-    /// Pure-gas density (kg/m³).
-    pub rho: Vec<f64>,
-    /// Gas velocity along x (m/s).
-    pub u_f: Vec<f64>,
-    /// Gas temperature (K).
-    pub temperature: Vec<f64>,
+    /// The gas: centres, ρ, u_f, P, T and the porosity the gas sees (3D-equivalent in 2D).
+    pub gas: GasProfile,
     /// Deposited solid fraction in the run's geometry (2D area fraction in 2D).
     pub phi: Vec<f64>,
-    /// The porosity the gas sees (3D-equivalent in 2D).
-    pub eps: Vec<f64>,
     /// Mass-weighted parcel velocity along x (m/s), 0 where there are no parcels.
     pub u_p: Vec<f64>,
 }
@@ -30,39 +23,31 @@ impl Profile {
     /// mass-weighted over the span).
     pub fn of<const D: usize>(sim: &CoupledSimulation<D>) -> Self {
         let grid = sim.gas.grid();
-        let prim = sim.gas.primitives();
-        let gas = sim.gas.gas();
-        let eps = &sim.gas.porosity().eps;
         let nx = grid.cells[0];
         let rows: Vec<usize> = grid.row_starts().collect();
         let inv = 1.0 / rows.len() as f64;
-        let mut out = Profile {
-            x: (0..nx).map(|i| grid.centre(0, i)).collect(),
-            ..Default::default()
-        };
         let mass = sim.parcel_mass();
         let momentum = &sim.parcel_momentum()[0];
+        let solid = sim.solid_fraction();
+        let (mut phi, mut u_p) = (Vec::with_capacity(nx), Vec::with_capacity(nx));
         for i in 0..nx {
-            let mean = |f: &dyn Fn(usize) -> f64| rows.iter().map(|&r| f(r + i)).sum::<f64>() * inv;
-            out.p.push(mean(&|c| prim.p[c]));
-            out.rho.push(mean(&|c| prim.rho[c]));
-            out.u_f.push(mean(&|c| prim.u[0][c]));
-            out.temperature
-                .push(mean(&|c| gas.temperature(prim.rho[c], prim.p[c])));
-            out.phi.push(mean(&|c| sim.solid_fraction()[c]));
-            out.eps.push(mean(&|c| eps[c]));
-            let m: f64 = rows.iter().map(|&r| mass[r + i]).sum();
-            let q: f64 = rows.iter().map(|&r| momentum[r + i]).sum();
-            out.u_p.push(if m > 0.0 { q / m } else { 0.0 });
+            let sum = |f: &[f64]| rows.iter().map(|&r| f[r + i]).sum::<f64>();
+            phi.push(sum(solid) * inv);
+            let (m, q) = (sum(mass), sum(momentum));
+            u_p.push(if m > 0.0 { q / m } else { 0.0 });
         }
-        out
+        Profile {
+            gas: GasProfile::of(&sim.gas),
+            phi,
+            u_p,
+        }
     }
 
     /// Linear interpolation of `field` at `x` (clamped to the first and last centres).
     pub fn at(&self, field: &[f64], x: f64) -> f64 {
-        let n = self.x.len();
-        let dx = self.x[1] - self.x[0];
-        let s = ((x - self.x[0]) / dx).clamp(0.0, (n - 1) as f64);
+        let n = self.gas.x.len();
+        let dx = self.gas.x[1] - self.gas.x[0];
+        let s = ((x - self.gas.x[0]) / dx).clamp(0.0, (n - 1) as f64);
         let i = (s.floor() as usize).min(n - 2);
         let f = s - i as f64;
         field[i] * (1.0 - f) + field[i + 1] * f
@@ -71,6 +56,7 @@ impl Profile {
     /// Mean of `field` over the centres in [a, b]; NaN when none lies there.
     fn mean_over(&self, field: &[f64], a: f64, b: f64) -> f64 {
         let (sum, count) = self
+            .gas
             .x
             .iter()
             .zip(field)
@@ -86,18 +72,18 @@ impl Profile {
     /// Most downstream x where `field` crosses `level` from above (interpolated between
     /// centres), searching only at or beyond `from`; NaN when it never reaches `level`.
     fn last_crossing(&self, field: &[f64], level: f64, from: f64) -> f64 {
-        let n = self.x.len();
+        let n = self.gas.x.len();
         let Some(i) = (0..n)
             .rev()
-            .find(|&i| field[i] >= level && self.x[i] >= from)
+            .find(|&i| field[i] >= level && self.gas.x[i] >= from)
         else {
             return f64::NAN;
         };
         if i + 1 == n {
-            return self.x[i];
+            return self.gas.x[i];
         }
         let (a, b) = (field[i], field[i + 1]);
-        self.x[i] + (a - level) / (a - b) * (self.x[i + 1] - self.x[i])
+        self.gas.x[i] + (a - level) / (a - b) * (self.gas.x[i + 1] - self.gas.x[i])
     }
 }
 
@@ -106,7 +92,8 @@ impl Profile {
 pub struct FrontSettings {
     /// Initial solid fraction in the run's geometry (the measured φ0).
     pub phi0: f64,
-    /// Mean parcel diameter d̄ (m): u_comp is averaged from 5 d̄ behind the upstream surface.
+    /// Mean parcel diameter d̄ (m): the compacted bed is measured from 5 d̄ behind the
+    /// upstream surface, in a window of [`BEHIND_TAIL`] d̄ behind the front's tail.
     pub mean_parcel_diameter: f64,
     /// P0 (Pa).
     pub p0: f64,
@@ -118,6 +105,15 @@ pub struct FrontSettings {
     pub velocity_floor: f64,
 }
 
+/// Length of the window behind the front's tail where u_comp and φ_comp are measured, in
+/// mean parcel diameters.
+pub const BEHIND_TAIL: f64 = 10.0;
+
+/// Half-length of the window of the erf fits around the front's centre, in w_erf: erf(8)
+/// is 1 to round-off, so the window holds the whole front and about 1.7 w_erf of flat on
+/// either side.
+const FIT_HALF_WINDOW: f64 = 2.0;
+
 /// The front and the upstream surface at one instant; NaN where not defined yet.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Front {
@@ -125,17 +121,23 @@ pub struct Front {
     pub x_us: f64,
     /// Span-averaged P at x_US − Δx (Pa).
     pub p_upstream: f64,
-    /// Compacted-bed velocity u_comp (m/s).
+    /// Compacted-bed velocity u_comp: mean u_p over [`BEHIND_TAIL`] d̄ behind the tail (m/s).
     pub u_comp: f64,
-    /// CF centre, where u_p falls to half of u_comp (m).
+    /// CF centre x_CF: the centre of Eq. 17's erf fitted to u_p (m).
     pub x_cf: f64,
-    /// CF tail, where u_p is 95 % of u_comp (m).
+    /// CF tail, x_CF − 0.2908 w_erf, where the fitted u_p is 95 % of its plug value (m).
     pub x_tail: f64,
-    /// CF head, where u_p is 5 % of u_comp (m).
+    /// CF head, x_CF + 0.2908 w_erf, where it is 5 % (m).
     pub x_head: f64,
-    /// w_CF = head − tail (m).
+    /// w_CF = head − tail = 0.5815 w_erf of the u_p fit (m).
     pub w_cf: f64,
-    /// Mean φ over [x_US + 5 d̄, x_tail], run's geometry.
+    /// The 5-95 % width from the level crossings of u_p itself (m).
+    pub w_cf_crossings: f64,
+    /// Centre of Eq. 17's erf fitted to φ (m).
+    pub x_cf_phi: f64,
+    /// 5-95 % width of the φ fit (m).
+    pub w_cf_phi: f64,
+    /// φ_comp: mean φ over the window of u_comp, run's geometry.
     pub phi_comp: f64,
     /// θ at CF_tail.
     pub theta_plateau: f64,
@@ -146,9 +148,27 @@ pub struct Front {
 }
 
 impl Front {
+    /// No front: every value NaN.
+    const NONE: Front = Front {
+        x_us: f64::NAN,
+        p_upstream: f64::NAN,
+        u_comp: f64::NAN,
+        x_cf: f64::NAN,
+        x_tail: f64::NAN,
+        x_head: f64::NAN,
+        w_cf: f64::NAN,
+        w_cf_crossings: f64::NAN,
+        x_cf_phi: f64::NAN,
+        w_cf_phi: f64::NAN,
+        phi_comp: f64::NAN,
+        theta_plateau: f64::NAN,
+        velocity_spike: f64::NAN,
+        temperature_spike: f64::NAN,
+    };
+
     /// The diagnostics of docs/physics.md §3.5 from a span-averaged profile.
     pub fn of(profile: &Profile, s: &FrontSettings) -> Front {
-        let x = &profile.x;
+        let x = &profile.gas.x;
         let dx = x[1] - x[0];
         let threshold = 0.5 * s.phi0;
         let x_us = match profile.phi.iter().position(|&phi| phi >= threshold) {
@@ -161,52 +181,59 @@ impl Front {
         };
         let mut front = Front {
             x_us,
-            p_upstream: f64::NAN,
-            u_comp: f64::NAN,
-            x_cf: f64::NAN,
-            x_tail: f64::NAN,
-            x_head: f64::NAN,
-            w_cf: f64::NAN,
-            phi_comp: f64::NAN,
-            theta_plateau: f64::NAN,
-            velocity_spike: f64::NAN,
-            temperature_spike: f64::NAN,
+            ..Front::NONE
         };
         if x_us.is_nan() {
             return front;
         }
-        front.p_upstream = profile.at(&profile.p, x_us - dx);
-        let behind = x_us + 5.0 * s.mean_parcel_diameter;
-        let mut u_comp = x
-            .iter()
-            .zip(&profile.u_p)
-            .filter(|(x, _)| **x >= behind)
-            .map(|(_, u)| *u)
-            .fold(0.0, f64::max);
-        if u_comp <= s.velocity_floor {
+        front.p_upstream = profile.at(&profile.gas.p, x_us - dx);
+        let Some(guess) = Crossings::of(profile, x_us, s) else {
+            return front;
+        };
+        front.w_cf_crossings = guess.head - guess.tail;
+        // clear of the upstream surface, where φ and u_p ramp up from the free gas
+        let clear = x_us + 5.0 * s.mean_parcel_diameter;
+        let fit_around = |field: &[f64], centre: f64, width: f64| {
+            let mut fitted: Option<ErfFit> = None;
+            let (mut centre, mut width) = (centre, width);
+            // fit, then refit on the window centred on the first fit
+            for _ in 0..2 {
+                let low = clear.max(centre - FIT_HALF_WINDOW * width);
+                let high = centre + FIT_HALF_WINDOW * width;
+                let (xs, ys): (Vec<f64>, Vec<f64>) = x
+                    .iter()
+                    .zip(field)
+                    .filter(|(x, _)| **x >= low && **x <= high)
+                    .unzip();
+                fitted = erf_fit::fit(&xs, &ys, centre, width, dx).or(fitted);
+                if let Some(f) = fitted {
+                    (centre, width) = (f.centre, f.width);
+                }
+            }
+            fitted
+        };
+        let w_erf_guess = (guess.head - guess.tail).max(dx) / (2.0 * erf_fit::TAIL_OFFSET);
+        let Some(u_fit) = fit_around(&profile.u_p, guess.centre, w_erf_guess) else {
+            return front;
+        };
+        if u_fit.behind.is_nan() || u_fit.behind <= s.velocity_floor || u_fit.centre < clear {
             return front;
         }
-        // u_comp and the CF definition depend on each other: iterate (docs/physics.md §3.5)
-        for _ in 0..3 {
-            let tail = profile.last_crossing(&profile.u_p, 0.95 * u_comp, behind);
-            let mean = profile.mean_over(&profile.u_p, behind, tail);
-            if mean.is_nan() {
-                break;
-            }
-            u_comp = mean;
-        }
-        let tail = profile.last_crossing(&profile.u_p, 0.95 * u_comp, x_us);
-        let centre = profile.last_crossing(&profile.u_p, 0.5 * u_comp, x_us);
-        let head = profile.last_crossing(&profile.u_p, 0.05 * u_comp, x_us);
-        front.u_comp = u_comp;
+        let (tail, head) = (u_fit.tail(), u_fit.head());
+        front.x_cf = u_fit.centre;
         front.x_tail = tail;
-        front.x_cf = centre;
         front.x_head = head;
-        front.w_cf = head - tail;
-        front.phi_comp = profile.mean_over(&profile.phi, behind, tail);
-        front.theta_plateau = (profile.at(&profile.p, tail) - s.p0) / (s.p_r - s.p0);
-        let u_tail = profile.at(&profile.u_f, tail);
-        let t_tail = profile.at(&profile.temperature, tail);
+        front.w_cf = u_fit.width_5_95();
+        let window_start = clear.max(tail - BEHIND_TAIL * s.mean_parcel_diameter);
+        front.u_comp = profile.mean_over(&profile.u_p, window_start, tail);
+        front.phi_comp = profile.mean_over(&profile.phi, window_start, tail);
+        if let Some(phi_fit) = fit_around(&profile.phi, u_fit.centre, u_fit.width) {
+            front.x_cf_phi = phi_fit.centre;
+            front.w_cf_phi = phi_fit.width_5_95();
+        }
+        front.theta_plateau = (profile.at(&profile.gas.p, tail) - s.p0) / (s.p_r - s.p0);
+        let u_tail = profile.at(&profile.gas.u, tail);
+        let t_tail = profile.at(&profile.gas.temperature, tail);
         let in_front = |field: &[f64]| {
             x.iter()
                 .zip(field)
@@ -214,11 +241,54 @@ impl Front {
                 .map(|(_, v)| *v)
                 .fold(f64::NEG_INFINITY, f64::max)
         };
-        let u_peak = in_front(&profile.u_f).max(u_tail);
-        let t_peak = in_front(&profile.temperature).max(t_tail);
+        let u_peak = in_front(&profile.gas.u).max(u_tail);
+        let t_peak = in_front(&profile.gas.temperature).max(t_tail);
         front.velocity_spike = (u_peak - u_tail) / u_tail;
         front.temperature_spike = (t_peak - t_tail) / s.t_r;
         front
+    }
+}
+
+/// The front from the level crossings of u_p: the first guess of the fit, and the 5-95 %
+/// width reported beside it.
+struct Crossings {
+    tail: f64,
+    centre: f64,
+    head: f64,
+}
+
+impl Crossings {
+    /// The most downstream crossings of 95 / 50 / 5 % of the plug velocity beyond `x_us`,
+    /// the plug velocity being the mean u_p from 5 d̄ behind x_US to the 95 % crossing
+    /// (iterated from the largest u_p there); None while the bed is not moving.
+    fn of(profile: &Profile, x_us: f64, s: &FrontSettings) -> Option<Crossings> {
+        let behind = x_us + 5.0 * s.mean_parcel_diameter;
+        let mut plug = profile
+            .gas
+            .x
+            .iter()
+            .zip(&profile.u_p)
+            .filter(|(x, _)| **x >= behind)
+            .map(|(_, u)| *u)
+            .fold(0.0, f64::max);
+        if plug <= s.velocity_floor {
+            return None;
+        }
+        for _ in 0..3 {
+            let tail = profile.last_crossing(&profile.u_p, 0.95 * plug, behind);
+            let mean = profile.mean_over(&profile.u_p, behind, tail);
+            if mean.is_nan() {
+                break;
+            }
+            plug = mean;
+        }
+        let crossing = |level: f64| profile.last_crossing(&profile.u_p, level * plug, x_us);
+        let c = Crossings {
+            tail: crossing(0.95),
+            centre: crossing(0.5),
+            head: crossing(0.05),
+        };
+        (c.tail.is_finite() && c.centre.is_finite() && c.head.is_finite()).then_some(c)
     }
 }
 
@@ -231,38 +301,102 @@ pub struct Record {
     pub front: Front,
 }
 
+/// The mean of a diagnostic over the steady window and its sample standard deviation
+/// there (NaN with fewer than two finite values).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WindowStat {
+    /// Mean over the window's records where the value is finite.
+    pub mean: f64,
+    /// Sample standard deviation over the same records.
+    pub std: f64,
+}
+
+impl WindowStat {
+    fn of(values: impl Iterator<Item = f64>) -> WindowStat {
+        let values: Vec<f64> = values.filter(|v| v.is_finite()).collect();
+        let n = values.len() as f64;
+        let mean = values.iter().sum::<f64>() / n;
+        let var = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0);
+        WindowStat {
+            mean: if values.is_empty() { f64::NAN } else { mean },
+            std: if values.len() > 1 {
+                var.sqrt()
+            } else {
+                f64::NAN
+            },
+        }
+    }
+}
+
+/// How much the front's speed may differ between the first and last thirds of the steady window,
+/// relative to the window's speed.
+pub const STEADY_SPEED_TOLERANCE: f64 = 0.05;
+
 /// Averages over the steady window of a run (docs/physics.md §3.5).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Steady {
-    /// Start of the window: the first time after which w_CF stays within ±10 % of its
-    /// later mean (s); NaN if w_CF never settles (the averages then use the last half).
+    /// Start of the window: the first record from which the fitted centre x_CF moves at
+    /// constant speed, the least-squares speeds of the window's first and last thirds
+    /// agreeing within [`STEADY_SPEED_TOLERANCE`] (s); NaN if no such start leaves a quarter
+    /// of the records (the averages then use the last half).
     pub t_steady: f64,
-    /// Whether w_CF settled.
+    /// Whether the front reached a constant speed.
     pub settled: bool,
     /// Records in the window.
     pub records: usize,
-    /// Mean u_comp (m/s).
-    pub u_comp: f64,
     /// Least-squares slope of x_CF(t) over the window: V_CF (m/s).
     pub v_cf: f64,
-    /// Mean w_CF (m).
-    pub w_cf: f64,
-    /// Mean φ_comp, run's geometry.
-    pub phi_comp: f64,
-    /// Mean θ at the CF tail.
-    pub theta_plateau: f64,
-    /// Mean P_upstream (Pa).
-    pub p_upstream: f64,
-    /// Mean velocity spike (see [`Front::velocity_spike`]).
-    pub velocity_spike: f64,
-    /// Mean temperature spike (see [`Front::temperature_spike`]).
-    pub temperature_spike: f64,
+    /// Standard error of that slope from the scatter of x_CF about the line (m/s).
+    pub v_cf_stderr: f64,
+    /// u_comp (m/s).
+    pub u_comp: WindowStat,
+    /// w_CF of the u_p fit (m).
+    pub w_cf: WindowStat,
+    /// w_CF from the level crossings (m).
+    pub w_cf_crossings: WindowStat,
+    /// 5-95 % width of the φ fit (m).
+    pub w_cf_phi: WindowStat,
+    /// φ_comp, run's geometry.
+    pub phi_comp: WindowStat,
+    /// θ at the CF tail.
+    pub theta_plateau: WindowStat,
+    /// P_upstream (Pa).
+    pub p_upstream: WindowStat,
+    /// The velocity spike (see [`Front::velocity_spike`]).
+    pub velocity_spike: WindowStat,
+    /// The temperature spike (see [`Front::temperature_spike`]).
+    pub temperature_spike: WindowStat,
+}
+
+/// Least-squares line through (t, x): its slope and the slope's standard error.
+fn line_slope(points: &[(f64, f64)]) -> (f64, f64) {
+    let n = points.len() as f64;
+    let t_mean = points.iter().map(|p| p.0).sum::<f64>() / n;
+    let x_mean = points.iter().map(|p| p.1).sum::<f64>() / n;
+    let (num, den) = points.iter().fold((0.0, 0.0), |(a, b), &(t, x)| {
+        let dt = t - t_mean;
+        (a + dt * (x - x_mean), b + dt * dt)
+    });
+    if den <= 0.0 {
+        return (f64::NAN, f64::NAN);
+    }
+    let slope = num / den;
+    let scatter: f64 = points
+        .iter()
+        .map(|&(t, x)| (x - x_mean - slope * (t - t_mean)).powi(2))
+        .sum();
+    let stderr = if points.len() > 2 {
+        (scatter / (n - 2.0) / den).sqrt()
+    } else {
+        f64::NAN
+    };
+    (slope, stderr)
 }
 
 impl Steady {
-    /// The steady-window averages of the records where the front is defined and its head
-    /// has not passed `head_limit` (m: the wall that holds the parcels stops the bed ahead
-    /// of it); None with fewer than 4 such records.
+    /// The steady-window statistics of the records where the front is defined and its
+    /// head has not passed `head_limit` (m: the wall that holds the parcels stops the bed
+    /// ahead of it); None with fewer than 9 such records.
     pub fn of(history: &[Record], head_limit: f64) -> Option<Steady> {
         let valid: Vec<&Record> = history
             .iter()
@@ -270,50 +404,184 @@ impl Steady {
                 r.front.w_cf.is_finite() && r.front.x_cf.is_finite() && r.front.x_head <= head_limit
             })
             .collect();
-        if valid.len() < 4 {
+        if valid.len() < 9 {
             return None;
         }
-        // The window must keep at least a quarter of the records.
-        let last_start = valid.len() - valid.len().div_ceil(4);
+        let centre = |records: &[&Record]| -> Vec<(f64, f64)> {
+            records.iter().map(|r| (r.t, r.front.x_cf)).collect()
+        };
+        // The window keeps at least a quarter of the records, and each third at least 3.
+        let last_start = valid.len() - valid.len().div_ceil(4).max(9);
         let settled_at = (0..=last_start).find(|&i| {
-            let tail = &valid[i..];
-            let mean = tail.iter().map(|r| r.front.w_cf).sum::<f64>() / tail.len() as f64;
-            tail.iter()
-                .all(|r| (r.front.w_cf - mean).abs() <= 0.1 * mean.abs())
+            let window = &valid[i..];
+            let third = window.len() / 3;
+            let speed = line_slope(&centre(window)).0;
+            let first = line_slope(&centre(&window[..third])).0;
+            let last = line_slope(&centre(&window[window.len() - third..])).0;
+            (first - last).abs() <= STEADY_SPEED_TOLERANCE * speed.abs()
         });
         let start = settled_at.unwrap_or(valid.len() / 2);
         let window = &valid[start..];
-        let mean = |f: &dyn Fn(&Front) -> f64| {
-            let values: Vec<f64> = window
-                .iter()
-                .map(|r| f(&r.front))
-                .filter(|v| v.is_finite())
-                .collect();
-            if values.is_empty() {
-                f64::NAN
-            } else {
-                values.iter().sum::<f64>() / values.len() as f64
-            }
-        };
-        let n = window.len() as f64;
-        let t_mean = window.iter().map(|r| r.t).sum::<f64>() / n;
-        let x_mean = window.iter().map(|r| r.front.x_cf).sum::<f64>() / n;
-        let (num, den) = window.iter().fold((0.0, 0.0), |(a, b), r| {
-            let dt = r.t - t_mean;
-            (a + dt * (r.front.x_cf - x_mean), b + dt * dt)
-        });
+        let stat = |f: fn(&Front) -> f64| WindowStat::of(window.iter().map(|r| f(&r.front)));
+        let (v_cf, v_cf_stderr) = line_slope(&centre(window));
         Some(Steady {
             t_steady: settled_at.map_or(f64::NAN, |i| valid[i].t),
             settled: settled_at.is_some(),
             records: window.len(),
-            u_comp: mean(&|f| f.u_comp),
-            v_cf: if den > 0.0 { num / den } else { f64::NAN },
-            w_cf: mean(&|f| f.w_cf),
-            phi_comp: mean(&|f| f.phi_comp),
-            theta_plateau: mean(&|f| f.theta_plateau),
-            p_upstream: mean(&|f| f.p_upstream),
-            velocity_spike: mean(&|f| f.velocity_spike),
-            temperature_spike: mean(&|f| f.temperature_spike),
+            v_cf,
+            v_cf_stderr,
+            u_comp: stat(|f| f.u_comp),
+            w_cf: stat(|f| f.w_cf),
+            w_cf_crossings: stat(|f| f.w_cf_crossings),
+            w_cf_phi: stat(|f| f.w_cf_phi),
+            phi_comp: stat(|f| f.phi_comp),
+            theta_plateau: stat(|f| f.theta_plateau),
+            p_upstream: stat(|f| f.p_upstream),
+            velocity_spike: stat(|f| f.velocity_spike),
+            temperature_spike: stat(|f| f.temperature_spike),
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const SETTINGS: FrontSettings = FrontSettings {
+        phi0: 0.5,
+        mean_parcel_diameter: 0.8e-3,
+        p0: 1e5,
+        p_r: 3e5,
+        t_r: 400.0,
+        velocity_floor: 0.1,
+    };
+
+    /// A bed from x_us on, compacted to `phi_comp` and moving at `u_comp` behind an Eq. 17
+    /// front at `centre` of erf width `w_erf`, with a ±`noise` ripple of a few cells.
+    fn bed(centre: f64, w_erf: f64, u_comp: f64, phi_comp: f64, noise: f64) -> Profile {
+        let x: Vec<f64> = (0..100).map(|i| 0.5e-3 + 1e-3 * i as f64).collect();
+        let x_us = 0.02;
+        let shape = |x: f64| libm::erf(4.0 * (x - centre) / w_erf);
+        let ripple = |x: f64| noise * (2.0 * std::f64::consts::PI * x / 3.7e-3).sin();
+        let in_bed = |x: f64, v: f64| if x >= x_us { v } else { 0.0 };
+        let n = x.len();
+        Profile {
+            phi: x
+                .iter()
+                .map(|&x| {
+                    let mid = 0.5 * (phi_comp + SETTINGS.phi0);
+                    let half = 0.5 * (SETTINGS.phi0 - phi_comp);
+                    in_bed(x, mid + half * shape(x) + ripple(x) * 0.1)
+                })
+                .collect(),
+            u_p: x
+                .iter()
+                .map(|&x| in_bed(x, 0.5 * u_comp * (1.0 - shape(x)) + ripple(x) * u_comp))
+                .collect(),
+            gas: GasProfile {
+                rho: vec![1.2; n],
+                u: vec![50.0; n],
+                p: vec![2e5; n],
+                temperature: vec![300.0; n],
+                eps: vec![0.5; n],
+                x,
+            },
+        }
+    }
+
+    /// The fit recovers the front of Eq. 17 where it was put, and u_comp and φ_comp are
+    /// the plug's just behind it.
+    #[test]
+    fn front_of_an_erf_bed_is_where_it_was_put() {
+        let (centre, w_erf) = (0.0513, 7e-3);
+        let f = Front::of(&bed(centre, w_erf, 9.0, 0.62, 0.0), &SETTINGS);
+        assert!((f.x_us - 0.02).abs() < 1e-3, "{f:?}");
+        assert!((f.x_cf - centre).abs() < 1e-6, "{f:?}");
+        assert!((f.w_cf - 0.5815 * w_erf).abs() < 1e-3 * w_erf, "{f:?}");
+        assert!((f.x_cf_phi - centre).abs() < 1e-6, "{f:?}");
+        assert!((f.w_cf_phi - f.w_cf).abs() < 1e-3 * w_erf, "{f:?}");
+        // the window behind the tail sees the plug but for the last few % of the front
+        assert!(f.u_comp < 9.0 && f.u_comp > 0.97 * 9.0, "{f:?}");
+        assert!(f.phi_comp > 0.617 && f.phi_comp <= 0.62, "{f:?}");
+        // the crossings of a smooth profile agree with the fit
+        // the crossings of a smooth profile, interpolated between centres a quarter of the
+        // width apart, agree with the fit to a few %
+        assert!((f.w_cf_crossings - f.w_cf).abs() < 0.1 * f.w_cf, "{f:?}");
+        assert!((f.theta_plateau - 0.5).abs() < 1e-12, "{f:?}");
+    }
+
+    /// A ripple of ±5 % of u_comp on the plug moves the fitted centre by a fraction of a
+    /// cell, where the 95 % crossing jumps from ripple to ripple.
+    #[test]
+    fn the_fit_rides_over_a_ripple() {
+        let (centre, w_erf) = (0.0513, 7e-3);
+        let f = Front::of(&bed(centre, w_erf, 9.0, 0.62, 0.05), &SETTINGS);
+        assert!((f.x_cf - centre).abs() < 0.3e-3, "{f:?}");
+        assert!((f.w_cf - 0.5815 * w_erf).abs() < 0.1 * w_erf, "{f:?}");
+        assert!((f.u_comp - 9.0).abs() < 0.05 * 9.0, "{f:?}");
+    }
+
+    #[test]
+    fn a_bed_at_rest_has_no_front() {
+        let f = Front::of(&bed(0.05, 7e-3, 0.0, 0.62, 0.0), &SETTINGS);
+        assert!(
+            f.x_us.is_finite() && f.x_cf.is_nan() && f.u_comp.is_nan(),
+            "{f:?}"
+        );
+    }
+
+    /// A front that accelerates until t1, then moves at V: the window starts near t1 and
+    /// its slope is V.
+    #[test]
+    fn the_steady_window_starts_when_the_speed_is_constant() {
+        let (v, t1, acceleration) = (60.0, 2e-3, 1e4);
+        let records: Vec<Record> = (0..80)
+            .map(|k| {
+                let t = 1e-4 * k as f64;
+                let lag = if t < t1 {
+                    acceleration * (t1 - t).powi(2)
+                } else {
+                    0.0
+                };
+                let x_cf = 0.03 + v * t - lag;
+                let front = Front {
+                    x_cf,
+                    w_cf: 4e-3,
+                    x_head: x_cf + 2e-3,
+                    u_comp: 9.0 + if k % 2 == 0 { 0.1 } else { -0.1 },
+                    ..Front::NONE
+                };
+                Record { t, front }
+            })
+            .collect();
+        let s = Steady::of(&records, 1.0).unwrap();
+        assert!(s.settled, "{s:?}");
+        assert!(s.t_steady >= 1.0e-3 && s.t_steady <= 2.2e-3, "{s:?}");
+        assert!((s.v_cf - v).abs() < 1e-2 * v, "{s:?}");
+        assert!(s.v_cf_stderr < 1e-2 * v, "{s:?}");
+        // the window's speed is at least four times closer to V than the speed from t = 0
+        let all: Vec<(f64, f64)> = records.iter().map(|r| (r.t, r.front.x_cf)).collect();
+        let from_start = line_slope(&all).0;
+        assert!(
+            (s.v_cf - v).abs() < 0.25 * (from_start - v),
+            "{from_start} vs {s:?}"
+        );
+        assert!((s.u_comp.mean - 9.0).abs() < 0.01, "{s:?}");
+        assert!((s.u_comp.std - 0.1).abs() < 0.01, "{s:?}");
+        // records whose head has passed the wall are left out
+        let cut = Steady::of(&records, 0.03 + v * 6e-3).unwrap();
+        assert!(cut.records < s.records, "{cut:?}");
+        // an ever-accelerating front never settles
+        let accelerating: Vec<Record> = records
+            .iter()
+            .map(|r| Record {
+                t: r.t,
+                front: Front {
+                    x_cf: 0.03 + acceleration * r.t * r.t,
+                    ..r.front
+                },
+            })
+            .collect();
+        assert!(!Steady::of(&accelerating, 1.0).unwrap().settled);
     }
 }

@@ -8,6 +8,7 @@
 pub mod cic;
 pub mod diagnostics;
 pub mod drag;
+pub mod erf_fit;
 pub mod gradient;
 pub mod pressure;
 pub mod stepper;

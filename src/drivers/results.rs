@@ -282,30 +282,56 @@ pub struct Restart {
 /// front inside the first 75 % of the column) beside their Eq. 14/15/24 predictions.
 #[derive(Debug, Clone, Default, Serialize)]
 pub struct CmpPicSteady {
-    /// Compacted-bed velocity u_comp (m/s).
+    /// Compacted-bed velocity u_comp: mean u_p just behind the front's tail (m/s).
     pub u_comp: f64,
-    /// Compaction-front speed: least-squares slope of x_CF(t) (m/s).
+    /// Its standard deviation over the steady window (m/s).
+    pub u_comp_std: f64,
+    /// Compaction-front speed: least-squares slope of the fitted x_CF(t) (m/s).
     #[serde(rename = "V_CF")]
     pub v_cf: f64,
-    /// Front width w_CF = head (5 %) − tail (95 %) (m).
+    /// Standard error of that slope (m/s).
+    #[serde(rename = "V_CF_stderr")]
+    pub v_cf_stderr: f64,
+    /// Front width w_CF = head (5 %) − tail (95 %) of the erf fitted to u_p, 0.5815 w_erf (m).
     pub w_cf: f64,
+    /// Its standard deviation over the steady window (m).
+    pub w_cf_std: f64,
+    /// The 5-95 % width from the level crossings of u_p (m).
+    pub w_cf_crossings: f64,
+    /// Its standard deviation over the steady window (m).
+    pub w_cf_crossings_std: f64,
+    /// The 5-95 % width of the erf fitted to φ (m).
+    pub w_cf_phi: f64,
+    /// Its standard deviation over the steady window (m).
+    pub w_cf_phi_std: f64,
     /// w_CF / the case's d_p (–).
     pub w_cf_over_d_p: f64,
     /// w_CF / the parcels' mean diameter (–).
     pub w_cf_over_d_parcel: f64,
     /// θ = (P − P0)/(P_r − P0) at the front tail (–).
     pub theta_plateau: f64,
+    /// Its standard deviation over the steady window (–).
+    pub theta_plateau_std: f64,
     /// Span-averaged pressure just upstream of the bed's surface (Pa).
     #[serde(rename = "P_upstream_steady")]
     pub p_upstream_steady: f64,
+    /// Its standard deviation over the steady window (Pa).
+    #[serde(rename = "P_upstream_steady_std")]
+    pub p_upstream_steady_std: f64,
     /// (max u_f over the front − u_f at its tail) / u_f at its tail (–; Fig. 14).
     pub velocity_spike: f64,
+    /// Its standard deviation over the steady window (–).
+    pub velocity_spike_std: f64,
     /// (max T over the front − T at its tail) / T_r (–; Fig. 16).
     pub temperature_spike: f64,
+    /// Its standard deviation over the steady window (–).
+    pub temperature_spike_std: f64,
     /// φ0 of the bed at t = 0 in the run's geometry (2D area fraction in 2D) (–).
     pub phi0_measured: f64,
-    /// φ_comp: mean φ of the compacted bed, run's geometry (–).
+    /// φ_comp: mean φ of the compacted bed just behind the front's tail, run's geometry (–).
     pub phi_comp_measured: f64,
+    /// Its standard deviation over the steady window (–).
+    pub phi_comp_measured_std: f64,
     /// phi0_measured mapped to 3D by Eq. 21 (–).
     pub phi0_3d: f64,
     /// phi_comp_measured mapped to 3D by Eq. 21 (–).
@@ -313,12 +339,13 @@ pub struct CmpPicSteady {
     /// The solid fraction the parcels' mass represents: mean 1 − ε over the column at
     /// t = 0 (–; used by check_momentum).
     pub phi0_eff: f64,
-    /// Start of the window: the first record after which w_CF stays within ±10 % of its
-    /// later mean (s); null if w_CF never settles (the averages then use the last half).
+    /// Start of the window: the first record from which the fitted x_CF moves at constant
+    /// speed (the speeds of the window's halves within 5 %) (s); null if it never does (the
+    /// averages then use the last half).
     pub t_steady: f64,
     /// t_steady / (L / V_sc), the paper's time scale (–).
     pub t_steady_scaled: f64,
-    /// Whether w_CF settled.
+    /// Whether the front reached a constant speed.
     pub steady_settled: bool,
     /// History records in the window.
     pub steady_records: usize,
@@ -326,8 +353,14 @@ pub struct CmpPicSteady {
     pub x_cf_final: f64,
     /// Eqs. 14, 15, 24 with Table 1's P_r, φ0 and φ_comp.
     pub predictions_table1: Predictions,
-    /// The same with the measured P_upstream_steady, phi0_3d and phi_comp_3d.
+    /// The same with the measured P_upstream_steady, phi0_3d and phi_comp_3d: the paper's
+    /// way (3D-equivalent fractions whatever the run's geometry).
     pub predictions_measured: Predictions,
+    /// The same in the run's own geometry: P_upstream_steady, phi0_measured and
+    /// phi_comp_measured in the kinematics (u/V = 1 − φ0/φ_comp, also in Eq. 24's jump
+    /// condition), the parcels' mass as phi0_eff ρ_p in the momentum (equal to
+    /// predictions_measured in 3D).
+    pub predictions_own_geometry: Predictions,
     /// Kinematics: u_comp / V_CF against 1 − φ0/φ_comp (run's geometry).
     pub check_kinematics: Check,
     /// Momentum: u_comp V_CF against (P_upstream − P0) / (ρ_p φ0_eff) (m²/s²).
@@ -340,9 +373,9 @@ pub struct Predictions {
     /// Driving pressure (Pa).
     #[serde(rename = "P")]
     pub p: f64,
-    /// Initial solid fraction, 3D (–).
+    /// Initial solid fraction (–; 3D but in predictions_own_geometry).
     pub phi0: f64,
-    /// Compacted solid fraction, 3D (–).
+    /// Compacted solid fraction (–; 3D but in predictions_own_geometry).
     pub phi_comp: f64,
     /// Eq. 14's compacted-bed velocity (m/s).
     pub u_comp_eq14: f64,

@@ -32,7 +32,7 @@ pub const FILE: &str = "checkpoint.bin";
 /// Format version of the payload: bump it whenever a saved state type changes (version 1
 /// was the hand-written encoding; 3 added the momentum account and the gas's momentum
 /// outflow).
-const VERSION: u32 = 3;
+const VERSION: u32 = 4;
 
 /// Measured quantities of the initial bed (fixed at t = 0, kept across restarts).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -174,7 +174,7 @@ mod tests {
     use crate::parcels::{ContactLaw, Domain, Parcels, Simulation};
 
     /// [`VERSION`] and the FNV-1a of the payload of [`tiny_payload`] in that version.
-    const LAYOUT: (u32, u64) = (3, 0xcd6b_74de_fa57_ec59);
+    const LAYOUT: (u32, u64) = (4, 0xcb98_62d1_62b1_2b1b);
 
     /// A payload with every saved type in it, each field a different value.
     fn tiny_payload() -> (CoupledState<2>, DriverState) {
@@ -229,6 +229,9 @@ mod tests {
             x_tail: 5.0,
             x_head: 6.0,
             w_cf: 7.0,
+            w_cf_crossings: 7.5,
+            x_cf_phi: 4.5,
+            w_cf_phi: 6.5,
             phi_comp: f64::NAN,
             theta_plateau: 9.0,
             velocity_spike: 10.0,

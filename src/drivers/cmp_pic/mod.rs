@@ -39,7 +39,7 @@ pub const PROFILE_HEADER: [&str; 11] = [
 ];
 
 /// Front columns of `history.csv`, before the probes.
-const HISTORY_FRONT: [&str; 12] = [
+const HISTORY_FRONT: [&str; 15] = [
     "t",
     "x_us",
     "x_cf",
@@ -52,6 +52,9 @@ const HISTORY_FRONT: [&str; 12] = [
     "P_upstream",
     "u_spike",
     "T_spike",
+    "w_cf_crossings",
+    "x_cf_phi",
+    "w_cf_phi",
 ];
 
 /// Conservation columns of `history.csv`, after the probes (x components; energies in J).
@@ -163,18 +166,18 @@ impl Context<'_> {
         } else {
             self.case.column_start()
         };
-        for i in 0..profile.x.len() {
+        for i in 0..profile.gas.x.len() {
             out.profiles.row(&[
                 t,
-                profile.x[i],
-                (profile.x[i] - x_us) / length,
-                (profile.p[i] - p0) / (p_r - p0),
-                profile.p[i],
-                profile.rho[i],
-                profile.u_f[i],
-                profile.temperature[i],
+                profile.gas.x[i],
+                (profile.gas.x[i] - x_us) / length,
+                (profile.gas.p[i] - p0) / (p_r - p0),
+                profile.gas.p[i],
+                profile.gas.rho[i],
+                profile.gas.u[i],
+                profile.gas.temperature[i],
                 profile.phi[i],
-                profile.eps[i],
+                profile.gas.eps[i],
                 profile.u_p[i],
             ])?;
         }
@@ -219,6 +222,9 @@ impl Context<'_> {
             front.p_upstream,
             front.velocity_spike,
             front.temperature_spike,
+            front.w_cf_crossings,
+            front.x_cf_phi,
+            front.w_cf_phi,
         ];
         let x0 = self.case.column_start();
         let probes: Vec<f64> = self
@@ -226,7 +232,7 @@ impl Context<'_> {
             .output
             .probes
             .iter()
-            .map(|&probe| profile.at(&profile.p, x0 + probe))
+            .map(|&probe| profile.at(&profile.gas.p, x0 + probe))
             .collect();
         row.extend(&probes);
         let gas = sim.gas_momentum()[0];
@@ -301,6 +307,32 @@ struct Observer<'a, const D: usize> {
 }
 
 impl<const D: usize> Observer<'_, D> {
+    /// The outputs at the start: the snapshot, and the first history record of a fresh run.
+    /// A run `continued` in place writes its start again only where an uninterrupted run
+    /// has a snapshot (an output time), so that its files are the uninterrupted run's.
+    fn write_start(
+        &mut self,
+        sim: &CoupledSimulation<D>,
+        continued: bool,
+        fresh: bool,
+    ) -> Result<()> {
+        let t_start = sim.time();
+        let at_output = self
+            .context
+            .case
+            .output
+            .times
+            .iter()
+            .any(|&ts| (t_start - ts).abs() <= LANDING * ts);
+        if !continued || at_output {
+            self.context.snapshot(sim, &mut self.out)?;
+        }
+        if fresh {
+            self.context.record(sim, &mut self.out)?;
+        }
+        Ok(())
+    }
+
     /// Writes `checkpoint.bin`: the simulation and everything a restart needs besides it.
     fn save(&mut self, sim: &CoupledSimulation<D>, cursor: Cursor) -> Result<()> {
         let state = DriverState {
@@ -449,6 +481,20 @@ fn outputs(
     })
 }
 
+/// The run's end, output times, history (first record at `first_record`) and checkpoints.
+fn schedule(case: &CmpPicCase, first_record: f64) -> Schedule {
+    let end = match case.time.steps {
+        Some(n) => End::Steps(n),
+        None => End::Time(case.time.t_end),
+    };
+    Schedule::new(end, case.output.times.clone())
+        .with_history(History::Every {
+            interval: case.output.history_interval,
+            first: first_record,
+        })
+        .with_checkpoints(case.output.checkpoint_interval)
+}
+
 fn run_in<const D: usize>(
     case: &CmpPicCase,
     ctx: &RunContext,
@@ -474,29 +520,8 @@ fn run_in<const D: usize>(
         final_front: None,
         start,
     };
-    // a run continued in place writes its start again only where an uninterrupted run has
-    // a snapshot (an output time), so that its files are the uninterrupted run's
-    let at_output = case
-        .output
-        .times
-        .iter()
-        .any(|&ts| (t_start - ts).abs() <= LANDING * ts);
-    if !continued || at_output {
-        observer.context.snapshot(&sim, &mut observer.out)?;
-    }
-    if from.is_none() {
-        observer.context.record(&sim, &mut observer.out)?;
-    }
-    let end = match case.time.steps {
-        Some(n) => End::Steps(n),
-        None => End::Time(case.time.t_end),
-    };
-    let schedule = Schedule::new(end, case.output.times.clone())
-        .with_history(History::Every {
-            interval: case.output.history_interval,
-            first: observer.start.next_record,
-        })
-        .with_checkpoints(case.output.checkpoint_interval);
+    observer.write_start(&sim, continued, from.is_none())?;
+    let schedule = schedule(case, observer.start.next_record);
     let mut progress = Progress::new(1000, &case.name, ctx.quiet);
     let report = run_loop::run(&mut sim, &schedule, &mut observer, &mut progress)?;
     report.check_interrupted(dir, Some(observer.checkpoint.clone()))?;

@@ -120,7 +120,7 @@ impl Figures<'_> {
             .iter()
             .map(|(t, profile, _)| {
                 let theta = |p: f64| (p - s.p0) / (s.p_r - s.p0);
-                profile_series(s, s.time_label(*t), profile, &profile.p, theta)
+                profile_series(s, s.time_label(*t), profile, &profile.gas.p, theta)
             })
             .collect();
         let chart = self.chart("scaled pressure", X_LABEL, "θ = (P − P0)/(P_r − P0)", theta);
@@ -136,7 +136,7 @@ impl Figures<'_> {
             .iter()
             .map(|(t, profile, _)| {
                 let mut series =
-                    profile_series(s, s.time_label(*t), profile, &profile.u_f, |u| u / s.v_sc);
+                    profile_series(s, s.time_label(*t), profile, &profile.gas.u, |u| u / s.v_sc);
                 series
                     .points
                     .retain(|p| (in_column.0..=in_column.1).contains(&p.0));
@@ -325,6 +325,7 @@ fn profile_series(
     scale: impl Fn(f64) -> f64,
 ) -> Series {
     let points = profile
+        .gas
         .x
         .iter()
         .zip(field)

@@ -98,27 +98,45 @@ pub(super) fn steady(
     let head_limit = case.column_start() + STEADY_FRACTION * case.column.length;
     let steady = Steady::of(records, head_limit);
     let get = |f: fn(&Steady) -> f64| steady.as_ref().map_or(f64::NAN, f);
-    let (u_comp, v_cf, w_cf) = (get(|s| s.u_comp), get(|s| s.v_cf), get(|s| s.w_cf));
-    let phi_comp = get(|s| s.phi_comp);
-    let p_upstream = get(|s| s.p_upstream);
+    let (u_comp, v_cf, w_cf) = (
+        get(|s| s.u_comp.mean),
+        get(|s| s.v_cf),
+        get(|s| s.w_cf.mean),
+    );
+    let phi_comp = get(|s| s.phi_comp.mean);
+    let p_upstream = get(|s| s.p_upstream.mean);
     let phi_comp_3d = if phi_comp.is_finite() {
         case.column.phi_3d(phi_comp)
     } else {
         f64::NAN
     };
     let t_steady = get(|s| s.t_steady);
+    // the parcels' mass as φ0_eff ρ_p, with the run's own fractions in the kinematics
+    let rho_p_own = rho_p * bed.phi0_eff / bed.phi0;
     CmpPicSteady {
         u_comp,
+        u_comp_std: get(|s| s.u_comp.std),
         v_cf,
+        v_cf_stderr: get(|s| s.v_cf_stderr),
         w_cf,
+        w_cf_std: get(|s| s.w_cf.std),
+        w_cf_crossings: get(|s| s.w_cf_crossings.mean),
+        w_cf_crossings_std: get(|s| s.w_cf_crossings.std),
+        w_cf_phi: get(|s| s.w_cf_phi.mean),
+        w_cf_phi_std: get(|s| s.w_cf_phi.std),
         w_cf_over_d_p: w_cf / case.column.d_p,
         w_cf_over_d_parcel: w_cf / bed.mean_diameter,
-        theta_plateau: get(|s| s.theta_plateau),
+        theta_plateau: get(|s| s.theta_plateau.mean),
+        theta_plateau_std: get(|s| s.theta_plateau.std),
         p_upstream_steady: p_upstream,
-        velocity_spike: get(|s| s.velocity_spike),
-        temperature_spike: get(|s| s.temperature_spike),
+        p_upstream_steady_std: get(|s| s.p_upstream.std),
+        velocity_spike: get(|s| s.velocity_spike.mean),
+        velocity_spike_std: get(|s| s.velocity_spike.std),
+        temperature_spike: get(|s| s.temperature_spike.mean),
+        temperature_spike_std: get(|s| s.temperature_spike.std),
         phi0_measured: bed.phi0,
         phi_comp_measured: phi_comp,
+        phi_comp_measured_std: get(|s| s.phi_comp.std),
         phi0_3d: bed.phi0_3d,
         phi_comp_3d,
         phi0_eff: bed.phi0_eff,
@@ -127,8 +145,15 @@ pub(super) fn steady(
         steady_settled: steady.as_ref().is_some_and(|s| s.settled),
         steady_records: steady.as_ref().map_or(0, |s| s.records),
         x_cf_final: last.x_cf,
-        predictions_table1: predictions(case, case.p_r(), case.column.phi0, case.column.phi_comp),
-        predictions_measured: predictions(case, p_upstream, bed.phi0_3d, phi_comp_3d),
+        predictions_table1: predictions(
+            case,
+            rho_p,
+            case.p_r(),
+            case.column.phi0,
+            case.column.phi_comp,
+        ),
+        predictions_measured: predictions(case, rho_p, p_upstream, bed.phi0_3d, phi_comp_3d),
+        predictions_own_geometry: predictions(case, rho_p_own, p_upstream, bed.phi0, phi_comp),
         check_kinematics: Check::new(u_comp / v_cf, 1.0 - bed.phi0 / phi_comp),
         check_momentum: Check::new(u_comp * v_cf, (p_upstream - p0) / (rho_p * bed.phi0_eff)),
     }
@@ -143,9 +168,10 @@ fn time_scale(case: &CmpPicCase) -> f64 {
     c.length / v_sc
 }
 
-/// Eqs. 14, 15 and 24 for a driving pressure `p` and the solid fractions φ0, φ_comp.
-fn predictions(case: &CmpPicCase, p: f64, phi0: f64, phi_comp: f64) -> Predictions {
-    let (p0, rho_p, p_r) = (case.gas.p0, case.column.rho_p, case.p_r());
+/// Eqs. 14, 15 and 24 for a driving pressure `p`, the solid fractions φ0, φ_comp and a
+/// parcel density `rho_p` (ρ_p φ0 is the bed's mass per volume).
+fn predictions(case: &CmpPicCase, rho_p: f64, p: f64, phi0: f64, phi_comp: f64) -> Predictions {
+    let (p0, p_r) = (case.gas.p0, case.p_r());
     let t_r = reflected_temperature(case);
     Predictions {
         p,
