@@ -11,7 +11,6 @@
 //! layout changes, and the caller's format version must be bumped (an old file is then
 //! refused by version rather than misread).
 
-use std::io::Write;
 use std::path::Path;
 
 use serde::Serialize;
@@ -56,15 +55,7 @@ pub fn write<P: Serialize>(path: &Path, version: u32, header: &Header, payload: 
     let sum = checksum(&data);
     data.extend_from_slice(&sum.to_le_bytes());
 
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".tmp");
-    let tmp = Path::new(&tmp);
-    let mut file = std::fs::File::create(tmp).map_err(|e| Error::io(tmp, e))?;
-    file.write_all(&data)
-        .and_then(|_| file.sync_all())
-        .map_err(|e| Error::io(tmp, e))?;
-    drop(file);
-    std::fs::rename(tmp, path).map_err(|e| Error::io(path, e))
+    crate::output::write_file_atomic(path, &data)
 }
 
 /// Reads the checkpoint at `path`, of format `version`, written for a run of `dimension`

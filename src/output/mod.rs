@@ -27,6 +27,22 @@ pub fn write_file(path: &Path, contents: &str) -> Result<()> {
     std::fs::write(path, contents).map_err(|e| Error::io(path, e))
 }
 
+/// Writes a file whole through a temporary file in the same folder (named after this
+/// process, so several processes may write the same file at once), synced and then renamed
+/// over the old one: a reader or a crash sees either the old file or the new one.
+pub fn write_file_atomic(path: &Path, contents: &[u8]) -> Result<()> {
+    use std::io::Write;
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(format!(".tmp-{}", std::process::id()));
+    let tmp = Path::new(&tmp);
+    let mut file = std::fs::File::create(tmp).map_err(|e| Error::io(tmp, e))?;
+    file.write_all(contents)
+        .and_then(|_| file.sync_all())
+        .map_err(|e| Error::io(tmp, e))?;
+    drop(file);
+    std::fs::rename(tmp, path).map_err(|e| Error::io(path, e))
+}
+
 /// Writes a JSON value, pretty-printed, refusing non-finite numbers (JSON has none).
 pub fn write_json(path: &Path, value: &serde_json::Value) -> Result<()> {
     let text = serde_json::to_string_pretty(value).map_err(|e| Error::Output(e.to_string()))?;

@@ -33,6 +33,9 @@ pub struct Series {
     pub style: Style,
     /// Palette index of its colour; `None`: its position in the chart.
     pub colour: Option<usize>,
+    /// Half-lengths of vertical error bars, one per point (y ± error), drawn with the
+    /// series; `None`: no error bars (see [`Series::with_errors`]).
+    pub y_errors: Option<Vec<f64>>,
 }
 
 impl Series {
@@ -43,6 +46,20 @@ impl Series {
             points,
             style,
             colour: None,
+            y_errors: None,
+        }
+    }
+
+    /// Markers at `points` with vertical error bars y ± `errors` (e.g. the standard error
+    /// of a mean); a point whose error is not finite gets its marker alone.
+    pub fn with_errors(
+        label: impl Into<String>,
+        points: Vec<(f64, f64)>,
+        errors: Vec<f64>,
+    ) -> Series {
+        Series {
+            y_errors: Some(errors),
+            ..Series::new(label, points, Style::Markers)
         }
     }
 
@@ -127,6 +144,18 @@ fn extent(values: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
+/// The y values a series spans: its points, and the ends of their error bars (NaN where
+/// an error is not finite).
+pub fn y_values(s: &Series) -> impl Iterator<Item = f64> + '_ {
+    let errors = s.y_errors.as_deref().unwrap_or(&[]);
+    let ends = s
+        .points
+        .iter()
+        .zip(errors)
+        .flat_map(|(p, e)| [p.1 - e, p.1 + e]);
+    s.points.iter().map(|p| p.1).chain(ends)
+}
+
 /// Writes the chart as an 900×600 PNG.
 pub fn write_png(path: &Path, chart: &Chart) -> Result<()> {
     register_embedded_font();
@@ -142,7 +171,7 @@ fn draw(path: &Path, chart: &Chart) -> std::result::Result<(), Box<dyn std::erro
         .unwrap_or_else(|| extent(points().map(|p| p.0)));
     let y_range = chart
         .y_range
-        .unwrap_or_else(|| extent(points().map(|p| p.1)));
+        .unwrap_or_else(|| extent(chart.series.iter().flat_map(y_values)));
     let mut ctx = ChartBuilder::on(&root)
         .caption(&chart.title, ("sans-serif", 24))
         .margin(16)
@@ -162,6 +191,16 @@ fn draw(path: &Path, chart: &Chart) -> std::result::Result<(), Box<dyn std::erro
             .iter()
             .copied()
             .filter(|p| p.0.is_finite() && p.1.is_finite());
+        if let Some(errors) = &s.y_errors {
+            let bars = s
+                .points
+                .iter()
+                .zip(errors)
+                .filter(|(p, e)| p.0.is_finite() && p.1.is_finite() && e.is_finite());
+            ctx.draw_series(bars.map(|(&(x, y), &e)| {
+                ErrorBar::new_vertical(x, y - e, y, y + e, color.stroke_width(2), 10)
+            }))?;
+        }
         let drawn = match s.style {
             Style::Line => ctx.draw_series(LineSeries::new(pts, color.stroke_width(2)))?,
             Style::Dashed => {

@@ -10,6 +10,7 @@ pub struct Progress {
     bar: Option<ProgressBar>,
     log: Option<(String, Instant)>,
     total: u64,
+    start: Instant,
 }
 
 /// How often the plain status line is printed when stderr is not a terminal.
@@ -23,6 +24,7 @@ impl Progress {
                 bar: None,
                 log: None,
                 total,
+                start: Instant::now(),
             };
         }
         if std::io::stderr().is_terminal() {
@@ -39,12 +41,14 @@ impl Progress {
                 bar: Some(bar),
                 log: None,
                 total,
+                start: Instant::now(),
             }
         } else {
             Progress {
                 bar: None,
                 log: Some((label.to_string(), Instant::now())),
                 total,
+                start: Instant::now(),
             }
         }
     }
@@ -56,10 +60,8 @@ impl Progress {
         } else if let Some((label, last)) = &mut self.log {
             if last.elapsed() >= LOG_INTERVAL {
                 *last = Instant::now();
-                eprintln!(
-                    "{label}: {:.0}%",
-                    100.0 * position as f64 / self.total.max(1) as f64
-                );
+                let done = position as f64 / self.total.max(1) as f64;
+                eprintln!("{label}: {:.0}%{}", 100.0 * done, eta(self.start, done));
             }
         }
     }
@@ -69,5 +71,19 @@ impl Progress {
         if let Some(bar) = &self.bar {
             bar.finish_and_clear();
         }
+    }
+}
+
+/// ", eta 1m 05s" from the time since `start` and the fraction `done`, at the rate so far;
+/// empty before anything is done.
+fn eta(start: Instant, done: f64) -> String {
+    if done <= 0.0 || done >= 1.0 {
+        return String::new();
+    }
+    let left = (start.elapsed().as_secs_f64() * (1.0 - done) / done).round() as u64;
+    match left {
+        0..60 => format!(", eta {left} s"),
+        60..3600 => format!(", eta {}m {:02}s", left / 60, left % 60),
+        _ => format!(", eta {}h {:02}m", left / 3600, left % 3600 / 60),
     }
 }
