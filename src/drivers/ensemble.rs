@@ -118,14 +118,38 @@ pub fn size(dir: &Path) -> Result<Option<usize>> {
     }
 }
 
-/// A member's folder name.
-fn member_folder(seed: u64) -> String {
+/// A member's folder name, `seed-<S>`.
+pub fn member_folder(seed: u64) -> String {
     format!("seed-{seed}")
 }
 
 /// Runs `realizations` packings of `case` into `ctx.out_dir` (or continues them), then
 /// writes the ensemble's statistics and figures.
 pub fn run(case: &Case, realizations: usize, ctx: &RunContext) -> Result<EnsembleSummary> {
+    let seeds = seeds(case, realizations)?;
+    let dir = &ctx.out_dir;
+    output::create_dir(dir)?;
+    output::write_file(&dir.join("case.toml"), &case.to_toml())?;
+    // the manifest first, so that an interrupted ensemble's folder is known as one
+    let started = collect(case, &seeds, &member_numbers(&seeds, dir)?);
+    write_manifest(dir, &started)?;
+    let members: Vec<Member> = seeds
+        .iter()
+        .map(|&seed| Member {
+            case: case.with_seed(seed).expect("a case with a seed"),
+            out_dir: dir.join(member_folder(seed)),
+        })
+        .collect();
+    let failures = run_members(&members, ctx, case.name())?;
+    let summary = write_statistics(case, &seeds, dir)?;
+    match failures.into_iter().next() {
+        Some(e) => Err(e),
+        None => Ok(summary),
+    }
+}
+
+/// The seeds of `realizations` packings of `case`: its `initial.seed` and the next ones.
+pub fn seeds(case: &Case, realizations: usize) -> Result<Vec<u64>> {
     let Some(base) = case.seed() else {
         return Err(CaseError::Argument(format!(
             "--realizations {realizations}: a {} case has no random packing to vary \
@@ -137,60 +161,72 @@ pub fn run(case: &Case, realizations: usize, ctx: &RunContext) -> Result<Ensembl
     if realizations == 0 {
         return Err(CaseError::Argument("--realizations 0: must be at least 1".into()).into());
     }
-    let dir = &ctx.out_dir;
-    output::create_dir(dir)?;
-    output::write_file(&dir.join("case.toml"), &case.to_toml())?;
-    let seeds: Vec<u64> = (0..realizations as u64).map(|k| base + k).collect();
-    // the manifest first, so that an interrupted ensemble's folder is known as one
-    let started = collect(case, &seeds, &member_numbers(&seeds, dir)?);
+    Ok((0..realizations as u64).map(|k| base + k).collect())
+}
+
+/// Writes the statistics of the finished members among `seeds` in `dir` (the ensemble of
+/// `case`): `ensemble.json`, `members.csv` and the figures.
+pub fn write_statistics(case: &Case, seeds: &[u64], dir: &Path) -> Result<EnsembleSummary> {
+    let members = member_numbers(seeds, dir)?;
+    let summary = collect(case, seeds, &members);
+    write_manifest(dir, &summary)?;
+    write_members_table(seeds, &members, dir)?;
+    write_figures(case, seeds, dir)?;
+    Ok(summary)
+}
+
+fn write_manifest(dir: &Path, summary: &EnsembleSummary) -> Result<()> {
     output::write_json(
         &dir.join(MANIFEST),
-        &serde_json::to_value(&started).map_err(json)?,
-    )?;
-    let failures = run_members(case, &seeds, ctx)?;
-    let members = member_numbers(&seeds, dir)?;
-    let summary = collect(case, &seeds, &members);
-    output::write_json(
-        &dir.join(MANIFEST),
-        &serde_json::to_value(&summary).map_err(json)?,
-    )?;
-    write_members_table(&seeds, &members, dir)?;
-    write_figures(case, &seeds, dir)?;
-    match failures.into_iter().next() {
-        Some(e) => Err(e),
-        None => Ok(summary),
-    }
+        &serde_json::to_value(summary).map_err(json)?,
+    )
 }
 
 fn json(e: serde_json::Error) -> Error {
     Error::Output(e.to_string())
 }
 
-/// Runs the members that have not finished, `min(N, threads)` at a time, each on its share
-/// of the threads. Returns the members' failures; Ctrl-C is an error of the whole ensemble.
-fn run_members(case: &Case, seeds: &[u64], ctx: &RunContext) -> Result<Vec<Error>> {
+/// One run of a batch: a case (one packing) and its output folder.
+#[derive(Debug, Clone)]
+pub struct Member {
+    /// The member's case, its seed set.
+    pub case: Case,
+    /// Its output folder.
+    pub out_dir: PathBuf,
+}
+
+/// Whether the run in `dir` finished (it wrote its `summary.json`).
+pub fn finished(dir: &Path) -> bool {
+    dir.join("summary.json").is_file()
+}
+
+/// Runs the members that have not finished, `min(pending, threads)` at a time, each on its
+/// share of the threads, with one progress display (`label`) over them. Returns the
+/// members' failures; Ctrl-C is an error of the whole batch
+/// ([`Error::EnsembleInterrupted`] naming `ctx.out_dir`).
+pub fn run_members(members: &[Member], ctx: &RunContext, label: &str) -> Result<Vec<Error>> {
+    let pending: Vec<&Member> = members.iter().filter(|m| !finished(&m.out_dir)).collect();
     let threads = ctx
         .threads
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-    let workers = threads.min(seeds.len()).max(1);
-    let member_ctx = |seed: u64| RunContext {
-        out_dir: ctx.out_dir.join(member_folder(seed)),
+    let workers = threads.min(pending.len()).max(1);
+    let member_ctx = |m: &Member| RunContext {
+        out_dir: m.out_dir.clone(),
         quiet: true,
         threads: Some((threads / workers).max(1)),
     };
     let next = AtomicUsize::new(0);
     let done = AtomicUsize::new(0);
     let failures = Mutex::new(Vec::new());
-    let progress = Mutex::new(Progress::new(seeds.len() as u64, case.name(), ctx.quiet));
+    let progress = Mutex::new(Progress::new(pending.len() as u64, label, ctx.quiet));
     std::thread::scope(|scope| {
         for _ in 0..workers {
             scope.spawn(|| {
-                while let Some(&seed) = seeds.get(next.fetch_add(1, Ordering::SeqCst)) {
+                while let Some(m) = pending.get(next.fetch_add(1, Ordering::SeqCst)) {
                     if super::interrupt::requested() {
                         break;
                     }
-                    let member = case.with_seed(seed).expect("a case with a seed");
-                    if let Err(e) = run_member(&member, &member_ctx(seed)) {
+                    if let Err(e) = run_member(&m.case, &member_ctx(m)) {
                         failures.lock().expect("no panics").push(e);
                     }
                     let finished = done.fetch_add(1, Ordering::SeqCst) + 1;
@@ -211,9 +247,9 @@ fn run_members(case: &Case, seeds: &[u64], ctx: &RunContext) -> Result<Vec<Error
 
 /// One member: skipped when it finished, continued in place from its checkpoint when it
 /// was interrupted, run otherwise.
-fn run_member(case: &Case, ctx: &RunContext) -> Result<()> {
+pub fn run_member(case: &Case, ctx: &RunContext) -> Result<()> {
     let dir = &ctx.out_dir;
-    if dir.join("summary.json").is_file() {
+    if finished(dir) {
         return Ok(());
     }
     if dir.join(super::cmp_pic::checkpoint::FILE).is_file() && dir.join("case.toml").is_file() {
@@ -247,21 +283,26 @@ fn numbers(prefix: &str, value: &Value, out: &mut BTreeMap<String, f64>) {
     }
 }
 
+/// Every number of the `summary.json` in `dir` (nested keys joined by `.`, null as NaN),
+/// or `None` when the run there did not finish.
+pub fn summary_numbers(dir: &Path) -> Result<Option<BTreeMap<String, f64>>> {
+    let path = dir.join("summary.json");
+    if !path.is_file() {
+        return Ok(None);
+    }
+    let text = std::fs::read_to_string(&path).map_err(|e| Error::io(&path, e))?;
+    let value: Value = serde_json::from_str(&text)
+        .map_err(|e| Error::Output(format!("{}: {e}", path.display())))?;
+    let mut out = BTreeMap::new();
+    numbers("", &value, &mut out);
+    Ok(Some(out))
+}
+
 /// The numbers of each member's `summary.json` (`None` for a member that did not finish).
 fn member_numbers(seeds: &[u64], dir: &Path) -> Result<Vec<Option<BTreeMap<String, f64>>>> {
     seeds
         .iter()
-        .map(|&seed| {
-            let path = dir.join(member_folder(seed)).join("summary.json");
-            if !path.is_file() {
-                return Ok(None);
-            }
-            let text = std::fs::read_to_string(&path).map_err(|e| Error::io(&path, e))?;
-            let value: Value = serde_json::from_str(&text).map_err(json)?;
-            let mut out = BTreeMap::new();
-            numbers("", &value, &mut out);
-            Ok(Some(out))
-        })
+        .map(|&seed| summary_numbers(&dir.join(member_folder(seed))))
         .collect()
 }
 
@@ -301,22 +342,33 @@ fn write_members_table(
     members: &[Option<BTreeMap<String, f64>>],
     dir: &Path,
 ) -> Result<()> {
-    let keys: std::collections::BTreeSet<String> = members
+    let rows: Vec<(Vec<String>, &BTreeMap<String, f64>)> = seeds
         .iter()
-        .flatten()
-        .flat_map(|m| m.keys().cloned())
+        .zip(members)
+        .filter_map(|(&seed, m)| Some((vec![member_folder(seed)], m.as_ref()?)))
         .collect();
-    let mut header = vec!["member".to_string()];
-    header.extend(keys.iter().cloned());
-    let header: Vec<&str> = header.iter().map(String::as_str).collect();
-    let mut table = CsvWriter::create(&dir.join("members.csv"), &header)?;
-    for (seed, numbers) in seeds.iter().zip(members) {
-        let Some(numbers) = numbers else { continue };
-        let row: Vec<f64> = keys
+    write_numbers_table(&dir.join("members.csv"), &["member"], &rows)
+}
+
+/// A table of runs' numbers: the label columns, then one column per key any run has
+/// (sorted), one row per run; a key a run lacks, or its NaN, is an empty field.
+pub fn write_numbers_table(
+    path: &Path,
+    label_columns: &[&str],
+    rows: &[(Vec<String>, &BTreeMap<String, f64>)],
+) -> Result<()> {
+    let keys: std::collections::BTreeSet<&String> =
+        rows.iter().flat_map(|(_, m)| m.keys()).collect();
+    let mut header: Vec<&str> = label_columns.to_vec();
+    header.extend(keys.iter().map(|k| k.as_str()));
+    let mut table = CsvWriter::create(path, &header)?;
+    for (labels, numbers) in rows {
+        let values: Vec<f64> = keys
             .iter()
-            .map(|k| numbers.get(k).copied().unwrap_or(f64::NAN))
+            .map(|&k| numbers.get(k).copied().unwrap_or(f64::NAN))
             .collect();
-        table.labelled_sparse_row(&[&member_folder(*seed)], &row)?;
+        let labels: Vec<&str> = labels.iter().map(String::as_str).collect();
+        table.labelled_sparse_row(&labels, &values)?;
     }
     table.finish()
 }
