@@ -70,6 +70,17 @@ pub enum Error {
         /// The ensemble's folder.
         dir: PathBuf,
     },
+    /// A campaign (`shockbed sweep --model cmp-pic`) was stopped by Ctrl-C: its finished
+    /// members are kept and its interrupted ones checkpointed (exit code 130).
+    #[error(
+        "interrupted; finished members kept in {dir}, interrupted ones checkpointed; \
+         continue with `shockbed sweep --restart {dir}` (or the same command again)",
+        dir = dir.display()
+    )]
+    CampaignInterrupted {
+        /// The campaign's folder.
+        dir: PathBuf,
+    },
 }
 
 fn resume(checkpoint: &Option<PathBuf>, dir: &std::path::Path) -> String {
@@ -194,7 +205,9 @@ impl Error {
     pub fn exit_code(&self) -> i32 {
         match self {
             Error::Case(_) | Error::Restart(_) => 2,
-            Error::Interrupted { .. } | Error::EnsembleInterrupted { .. } => 130,
+            Error::Interrupted { .. }
+            | Error::EnsembleInterrupted { .. }
+            | Error::CampaignInterrupted { .. } => 130,
             _ => 1,
         }
     }

@@ -7,14 +7,14 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 
 use shockbed::Error;
 use shockbed::case::{self, CaseError, Source, builtin};
-use shockbed::drivers::sweep;
 use shockbed::drivers::{RunContext, ensemble, restart_case, run_case};
+use shockbed::drivers::{campaign, sweep};
 use shockbed::theory::{self, PaperConstants, TheoryInputs, TheoryRow};
 
 /// Shock waves driving gas through granular media: closed-form theory, the single-phase
 /// infiltration model, and CMP-PIC (gas and DEM parcels coupled four-way).
 #[derive(Parser)]
-#[command(version, about, long_about = None, after_help = "Examples:\n  shockbed run\n  shockbed run --case infiltration/C-1.56-0.65 --set numerics.scheme=implicit --set numerics.dt=1e-5\n  shockbed show-case infiltration/C-1.56-0.5 > my.toml && shockbed run my.toml --out out/my\n  shockbed run --case cmp-pic/C-1.56-0.5-quick --out out/q && shockbed run --restart out/q --set time.t_end=4e-3 --out out/q-longer\n  shockbed run --case cmp-pic/C-1.56-0.5-quick --realizations 5 --out out/q5\n  shockbed theory --all --format csv\n  shockbed sweep --model infiltration --over table1 --out out/sweep")]
+#[command(version, about, long_about = None, after_help = "Examples:\n  shockbed run\n  shockbed run --case infiltration/C-1.56-0.65 --set numerics.scheme=implicit --set numerics.dt=1e-5\n  shockbed show-case infiltration/C-1.56-0.5 > my.toml && shockbed run my.toml --out out/my\n  shockbed run --case cmp-pic/C-1.56-0.5-quick --out out/q && shockbed run --restart out/q --set time.t_end=4e-3 --out out/q-longer\n  shockbed run --case cmp-pic/C-1.56-0.5-quick --realizations 5 --out out/q5\n  shockbed theory --all --format csv\n  shockbed sweep --model infiltration --over table1 --out out/sweep\n  shockbed sweep --model cmp-pic --over table1 --realizations 3 --size quick --out out/c3\n  shockbed sweep --collect out/c3")]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -81,20 +81,55 @@ enum Command {
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
     },
-    /// Run a model over a set of cases in parallel.
+    /// Run a model over a set of cases in parallel: the infiltration model over Table 1,
+    /// or a CMP-PIC campaign (every row × N packings, resumable; --member K runs one).
     Sweep {
-        /// The model to run (infiltration).
-        #[arg(long)]
-        model: String,
+        /// The model to run: infiltration or cmp-pic.
+        #[arg(long, required_unless_present_any = ["collect", "restart"])]
+        model: Option<String>,
         /// The set of cases (table1: every row of the paper's Table 1).
         #[arg(long, default_value = "table1")]
         over: String,
-        /// Output folder: one sub-folder per case, sweep.csv and plots/.
-        #[arg(long, default_value = "out/sweep")]
-        out: PathBuf,
+        /// Output folder (default out/sweep; cmp-pic: out/campaign). infiltration: one
+        /// sub-folder per case, sweep.csv and plots/; cmp-pic: see docs/summary.md.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// cmp-pic: packings per row (seeds initial.seed … initial.seed + N − 1).
+        #[arg(long, value_name = "N")]
+        realizations: Option<usize>,
+        /// cmp-pic: quick (cmp-pic/<row>-quick, the 0.1 m column) or full (cmp-pic/<row>).
+        #[arg(long, value_name = "quick|full")]
+        size: Option<String>,
+        /// cmp-pic: 2 (cmp-pic/<row>…) or 3 (cmp-pic/<row>-3d…).
+        #[arg(long, value_name = "2|3")]
+        dimension: Option<u8>,
+        /// cmp-pic: the Table 1 rows, comma-separated (default: every row).
+        #[arg(long, value_name = "ROW,…")]
+        rows: Option<String>,
+        /// cmp-pic: run only member K (0-based; row-major: row index × N + k), e.g. one
+        /// per job of a cluster's job array; aggregate afterwards with --collect.
+        #[arg(long, value_name = "K")]
+        member: Option<usize>,
+        /// cmp-pic: continue the campaign in DIR (its campaign.json gives the plan).
+        #[arg(long, value_name = "DIR", conflicts_with_all = ["model", "realizations", "size", "dimension", "rows", "out", "collect"])]
+        restart: Option<PathBuf>,
+        /// cmp-pic: build the aggregates of the campaign in DIR from its member folders.
+        #[arg(long, value_name = "DIR", conflicts_with_all = ["model", "realizations", "size", "dimension", "rows", "out", "member"])]
+        collect: Option<PathBuf>,
         #[command(flatten)]
         options: RunOptions,
     },
+}
+
+/// The campaign options of `shockbed sweep`.
+struct CampaignArgs {
+    realizations: Option<usize>,
+    size: Option<String>,
+    dimension: Option<u8>,
+    rows: Option<String>,
+    member: Option<usize>,
+    restart: Option<PathBuf>,
+    collect: Option<PathBuf>,
 }
 
 /// Options shared by the commands that run cases.
@@ -217,8 +252,26 @@ fn execute(command: Command) -> Result<(), Error> {
             model,
             over,
             out,
+            realizations,
+            size,
+            dimension,
+            rows,
+            member,
+            restart,
+            collect,
             options,
-        } => sweep_command(&model, &over, &out, &options),
+        } => {
+            let campaign = CampaignArgs {
+                realizations,
+                size,
+                dimension,
+                rows,
+                member,
+                restart,
+                collect,
+            };
+            sweep_command(model.as_deref(), &over, out, campaign, &options)
+        }
     }
 }
 
@@ -292,10 +345,33 @@ fn run(
 }
 
 /// `shockbed sweep`: a model over a set of cases, with a line per case.
-fn sweep_command(model: &str, over: &str, out: &Path, options: &RunOptions) -> Result<(), Error> {
-    sweep::check_model(model, over)?;
+fn sweep_command(
+    model: Option<&str>,
+    over: &str,
+    out: Option<PathBuf>,
+    campaign: CampaignArgs,
+    options: &RunOptions,
+) -> Result<(), Error> {
+    if model != Some("infiltration") {
+        return campaign_command(model, over, out, campaign, options);
+    }
+    let cmp_pic_only = [
+        ("--realizations", campaign.realizations.is_some()),
+        ("--size", campaign.size.is_some()),
+        ("--dimension", campaign.dimension.is_some()),
+        ("--rows", campaign.rows.is_some()),
+        ("--member", campaign.member.is_some()),
+    ];
+    if let Some((flag, _)) = cmp_pic_only.iter().find(|(_, given)| *given) {
+        return Err(CaseError::Argument(format!(
+            "{flag}: only with --model cmp-pic (the infiltration sweep runs every Table 1 row once)"
+        ))
+        .into());
+    }
+    sweep::check_model("infiltration", over)?;
+    let out = out.unwrap_or_else(|| PathBuf::from("out/sweep"));
     let start = std::time::Instant::now();
-    let rows = sweep::infiltration_table1(out, &options.set, options.threads()?)?;
+    let rows = sweep::infiltration_table1(&out, &options.set, options.threads()?)?;
     if !options.quiet {
         for r in &rows {
             let got = r.theta_plateau.map_or("-".into(), |t| format!("{t:.4}"));
@@ -312,6 +388,91 @@ fn sweep_command(model: &str, over: &str, out: &Path, options: &RunOptions) -> R
         );
     }
     Ok(())
+}
+
+/// `shockbed sweep --model cmp-pic` (a campaign), `--restart DIR` or `--collect DIR`.
+fn campaign_command(
+    model: Option<&str>,
+    over: &str,
+    out: Option<PathBuf>,
+    args: CampaignArgs,
+    options: &RunOptions,
+) -> Result<(), Error> {
+    let threads = options.threads()?;
+    if let Some(dir) = &args.collect {
+        let report = campaign::collect(dir, threads)?;
+        print_collected(dir, &report, options.quiet);
+        return Ok(());
+    }
+    let (plan, out) = match (&args.restart, model) {
+        (Some(dir), _) => {
+            if !options.set.is_empty() {
+                return Err(CaseError::Argument(format!(
+                    "--set with --restart {}: a campaign keeps the overrides it was started \
+                     with (campaign.json)",
+                    dir.display()
+                ))
+                .into());
+            }
+            (campaign::read_plan(dir, "--restart")?, dir.clone())
+        }
+        (None, Some(model)) => {
+            sweep::check_model(model, over)?;
+            let realizations = args.realizations.ok_or_else(|| {
+                CaseError::Argument("--model cmp-pic: --realizations N is required".into())
+            })?;
+            let size = campaign::Size::parse(args.size.as_deref().unwrap_or("full"))?;
+            let plan = campaign::Plan::new(
+                args.rows.as_deref(),
+                realizations,
+                size,
+                args.dimension.unwrap_or(2),
+                options.set.clone(),
+            )?;
+            (plan, out.unwrap_or_else(|| PathBuf::from("out/campaign")))
+        }
+        (None, None) => unreachable!("clap requires --model without --restart or --collect"),
+    };
+    let ctx = RunContext {
+        out_dir: out.clone(),
+        quiet: options.quiet,
+        threads,
+    };
+    shockbed::drivers::interrupt::install();
+    let start = std::time::Instant::now();
+    let report = campaign::run(&plan, &ctx, args.member)?;
+    if !options.quiet {
+        eprintln!(
+            "campaign: ran {} of {} chosen members ({} in all) in {:.1} s",
+            report.pending,
+            report.chosen,
+            report.members,
+            start.elapsed().as_secs_f64()
+        );
+        if let Some(collected) = &report.collected {
+            print_collected(&out, collected, false);
+        }
+    }
+    Ok(())
+}
+
+/// The line `--collect` (and a whole campaign) ends with.
+fn print_collected(dir: &Path, report: &campaign::CollectReport, quiet: bool) {
+    if !report.missing.is_empty() {
+        eprintln!(
+            "warning: {} of {} members have not finished: {}",
+            report.missing.len(),
+            report.members,
+            report.missing.join(", ")
+        );
+    }
+    if !quiet {
+        eprintln!(
+            "campaign: aggregates of {} finished members in {}",
+            report.finished,
+            dir.join(campaign::table::FILE).display()
+        );
+    }
 }
 
 fn theory_rows(

@@ -3,6 +3,7 @@
 //! dispatches to the model's driver in a thread pool of the requested size, and writes
 //! `case.toml` and `summary.json`.
 
+pub mod campaign;
 pub mod cmp_pic;
 pub mod dem;
 pub mod ensemble;

@@ -114,13 +114,6 @@ fn write_outputs(out: &Path, rows: &[SweepRow]) -> Result<()> {
 /// Fig. 7's curves of one Mach number: Eq 24 and Eqs 24-25 over the rows' φ0 range
 /// (Table 1's P_r and φc interpolated in φ0), and the solver's plateaus.
 fn add_mach_series(chart: &mut Chart, rows: &[SweepRow], mach: f64) {
-    // Table 1's measured P_r and φc along this Mach number's rows, interpolated in φ0.
-    let table: Vec<theory::Table1Row> = theory::table1()
-        .into_iter()
-        .filter(|r| r.mach == mach)
-        .collect();
-    let p_r_of = |phi0: f64| interpolate(&table, phi0, |r| r.p_r_bar * 1e5);
-    let phi_comp_of = |phi0: f64| interpolate(&table, phi0, |r| r.phi_comp);
     let phis: Vec<f64> = rows
         .iter()
         .filter(|r| r.mach == mach)
@@ -131,35 +124,15 @@ fn add_mach_series(chart: &mut Chart, rows: &[SweepRow], mach: f64) {
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &p| {
             (a.min(p), b.max(p))
         });
-    let curve = |iso: bool| -> Vec<(f64, f64)> {
-        (0..=50)
-            .map(|k| {
-                let phi0 = if hi > lo {
-                    lo + (hi - lo) * k as f64 / 50.0
-                } else {
-                    lo
-                };
-                let c = theory::PaperConstants::default();
-                let (p_r, phi_c) = (p_r_of(phi0), phi_comp_of(phi0));
-                let th = if iso {
-                    theory::plateau_isothermal(phi0, phi_c, c.p0, p_r)
-                } else {
-                    let t_r = theory::reflected_temperature(mach, c.gamma, c.t0);
-                    theory::plateau_nonisothermal(phi0, phi_c, c.p0, p_r, t_r, c.t0)
-                };
-                (phi0, th)
-            })
-            .collect()
-    };
     if hi > lo {
         chart.series.push(Series::new(
             format!("Eq 24 isothermal, Ms = {mach}"),
-            curve(true),
+            table1_curve(mach, (lo, hi), |t| t.theta_plateau_iso),
             Style::Line,
         ));
         chart.series.push(Series::new(
             format!("Eq 24-25 non-isothermal, Ms = {mach}"),
-            curve(false),
+            table1_curve(mach, (lo, hi), |t| t.theta_plateau_noniso),
             Style::Dashed,
         ));
     }
@@ -171,6 +144,33 @@ fn add_mach_series(chart: &mut Chart, rows: &[SweepRow], mach: f64) {
             .collect(),
         Style::Markers,
     ));
+}
+
+/// A closed form along Table 1's rows of Mach number `mach`: `value` of
+/// [`theory::evaluate`] at 51 φ0 from `lo` to `hi`, with Table 1's measured P_r and φc of
+/// those rows interpolated in φ0 (the curves of Figs. 5b, 7 and 17).
+pub fn table1_curve(
+    mach: f64,
+    (lo, hi): (f64, f64),
+    value: impl Fn(&theory::TheoryRow) -> f64,
+) -> Vec<(f64, f64)> {
+    let table: Vec<theory::Table1Row> = theory::table1()
+        .into_iter()
+        .filter(|r| r.mach == mach)
+        .collect();
+    (0..=50)
+        .map(|k| {
+            let phi0 = lo + (hi - lo) * k as f64 / 50.0;
+            let inputs = theory::TheoryInputs {
+                mach,
+                p_r: interpolate(&table, phi0, |r| r.p_r_bar * 1e5),
+                phi0,
+                phi_comp: interpolate(&table, phi0, |r| r.phi_comp),
+                constants: theory::PaperConstants::default(),
+            };
+            (phi0, value(&theory::evaluate("", &inputs)))
+        })
+        .collect()
 }
 
 /// Piecewise-linear interpolation of `value` over rows sorted by φ0.
@@ -191,9 +191,9 @@ fn interpolate(
 
 /// The models `sweep` can run, for its error message.
 pub fn check_model(model: &str, over: &str) -> std::result::Result<(), CaseError> {
-    if model != "infiltration" {
+    if model != "infiltration" && model != "cmp-pic" {
         return Err(CaseError::Argument(format!(
-            "--model {model}: sweep supports `infiltration` in this version"
+            "--model {model}: allowed: infiltration, cmp-pic"
         )));
     }
     if over != "table1" {
