@@ -91,44 +91,41 @@ enum Command {
         #[arg(long, default_value = "table1")]
         over: String,
         /// Output folder (default out/sweep; cmp-pic: out/campaign). infiltration: one
-        /// sub-folder per case, sweep.csv and plots/; cmp-pic: see docs/summary.md.
+        /// sub-folder per case, sweep.csv and plots/; cmp-pic: see docs/campaign.md.
         #[arg(long)]
         out: Option<PathBuf>,
-        /// cmp-pic: packings per row (seeds initial.seed … initial.seed + N − 1).
-        #[arg(long, value_name = "N")]
-        realizations: Option<usize>,
-        /// cmp-pic: quick (cmp-pic/<row>-quick, the 0.1 m column) or full (cmp-pic/<row>).
-        #[arg(long, value_name = "quick|full")]
-        size: Option<String>,
-        /// cmp-pic: 2 (cmp-pic/<row>…) or 3 (cmp-pic/<row>-3d…).
-        #[arg(long, value_name = "2|3")]
-        dimension: Option<u8>,
-        /// cmp-pic: the Table 1 rows, comma-separated (default: every row).
-        #[arg(long, value_name = "ROW,…")]
-        rows: Option<String>,
-        /// cmp-pic: run only member K (0-based; row-major: row index × N + k), e.g. one
-        /// per job of a cluster's job array; aggregate afterwards with --collect.
-        #[arg(long, value_name = "K")]
-        member: Option<usize>,
-        /// cmp-pic: continue the campaign in DIR (its campaign.json gives the plan).
-        #[arg(long, value_name = "DIR", conflicts_with_all = ["model", "realizations", "size", "dimension", "rows", "out", "collect"])]
-        restart: Option<PathBuf>,
-        /// cmp-pic: build the aggregates of the campaign in DIR from its member folders.
-        #[arg(long, value_name = "DIR", conflicts_with_all = ["model", "realizations", "size", "dimension", "rows", "out", "member"])]
-        collect: Option<PathBuf>,
+        #[command(flatten)]
+        campaign: CampaignArgs,
         #[command(flatten)]
         options: RunOptions,
     },
 }
 
-/// The campaign options of `shockbed sweep`.
+/// The campaign options of `shockbed sweep` (`--model cmp-pic`).
+#[derive(Args)]
 struct CampaignArgs {
+    /// cmp-pic: packings per row (seeds initial.seed … initial.seed + N − 1).
+    #[arg(long, value_name = "N")]
     realizations: Option<usize>,
+    /// cmp-pic: quick (cmp-pic/<row>-quick, the 0.1 m column) or full (cmp-pic/<row>;
+    /// the default).
+    #[arg(long, value_name = "quick|full")]
     size: Option<String>,
+    /// cmp-pic: 2 (cmp-pic/<row>…, the default) or 3 (cmp-pic/<row>-3d…).
+    #[arg(long, value_name = "2|3")]
     dimension: Option<u8>,
+    /// cmp-pic: the Table 1 rows, comma-separated (default: every row).
+    #[arg(long, value_name = "ROW,…")]
     rows: Option<String>,
+    /// cmp-pic: run only member K (0-based; row-major: row index × N + k), e.g. one
+    /// per job of a cluster's job array; aggregate afterwards with --collect.
+    #[arg(long, value_name = "K")]
     member: Option<usize>,
+    /// cmp-pic: continue the campaign in DIR (its campaign.json gives the plan).
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["model", "realizations", "size", "dimension", "rows", "out", "collect"])]
     restart: Option<PathBuf>,
+    /// cmp-pic: build the aggregates of the campaign in DIR from its member folders.
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["model", "realizations", "size", "dimension", "rows", "out", "member"])]
     collect: Option<PathBuf>,
 }
 
@@ -252,26 +249,9 @@ fn execute(command: Command) -> Result<(), Error> {
             model,
             over,
             out,
-            realizations,
-            size,
-            dimension,
-            rows,
-            member,
-            restart,
-            collect,
+            campaign,
             options,
-        } => {
-            let campaign = CampaignArgs {
-                realizations,
-                size,
-                dimension,
-                rows,
-                member,
-                restart,
-                collect,
-            };
-            sweep_command(model.as_deref(), &over, out, campaign, &options)
-        }
+        } => sweep_command(model.as_deref(), &over, out, campaign, &options),
     }
 }
 

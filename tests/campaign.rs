@@ -357,3 +357,27 @@ fn the_aggregates_are_the_statistics_of_the_members() {
     assert!(lines[0].contains(",seed,") || lines[0].ends_with(",seed"));
     assert!(lines[4].starts_with("3,C-2.04-0.6,"), "{}", lines[4]);
 }
+
+#[test]
+fn docs_summary_lists_every_column_of_table1_csv() {
+    let text = read(&Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/summary.md"));
+    let section = text
+        .split("\n## Campaigns\n")
+        .nth(1)
+        .expect("a Campaigns section");
+    // the table of columns: the one headed `| column |`
+    let columns_table = section
+        .split("| column |")
+        .nth(1)
+        .expect("a table of columns");
+    let documented: Vec<&str> = columns_table
+        .lines()
+        .filter_map(|l| l.strip_prefix("| `")?.split('`').next())
+        .collect();
+    let columns: Vec<&str> = campaign::table::REFERENCE_COLUMNS
+        .iter()
+        .chain(campaign::table::MEASURED)
+        .copied()
+        .collect();
+    assert_eq!(documented, columns);
+}
