@@ -40,13 +40,12 @@ pub fn write(plots: &Path, rows: &[RowResult]) -> Result<()> {
             vec![(PHI0_CRITICAL, lo), (PHI0_CRITICAL, hi)],
             Style::Dashed,
         ));
-        plot::write_png(&plots.join(file), &spikes)?;
+        write_with_legend_room(&plots.join(file), spikes)?;
     }
     upstream_pressure(plots, rows)?;
     let mut width = chart("Front width w_CF against phi0", "w_CF (mm)");
     measured(&mut width, rows, "w_cf", 1e3, "w_CF");
-    width.legend = Legend::UpperLeft;
-    plot::write_png(&plots.join("w_cf_vs_phi0.png"), &width)?;
+    write_with_legend_room(&plots.join("w_cf_vs_phi0.png"), width)?;
     let mut phi = chart("phi_comp against Table 1", "phi_comp (3D)");
     measured(
         &mut phi,
@@ -56,18 +55,29 @@ pub fn write(plots: &Path, rows: &[RowResult]) -> Result<()> {
         "phi_comp (Eq 21 of the measured)",
     );
     reference(&mut phi, rows, "Table 1", |r| r.table1.phi_comp);
-    plot::write_png(&plots.join("phi_comp_vs_table1.png"), &phi)
+    write_with_legend_room(&plots.join("phi_comp_vs_table1.png"), phi)
 }
 
-/// A chart against φ0 with its legend at the lower right.
+/// A chart against φ0 (its legend at the upper right; see [`write_with_legend_room`]).
 fn chart(title: &str, y_label: &str) -> Chart {
     Chart {
         title: title.into(),
         x_label: "phi0 (Table 1)".into(),
         y_label: y_label.into(),
-        legend: Legend::LowerRight,
+        legend: Legend::UpperRight,
         ..Chart::default()
     }
+}
+
+/// Writes the chart with its y range stretched above the data, so that the legend in the
+/// upper right covers no point.
+fn write_with_legend_room(path: &Path, mut chart: Chart) -> Result<()> {
+    let (lo, hi) = y_extent(&chart);
+    if lo.is_finite() && hi > lo {
+        let span = hi - lo;
+        chart.y_range = Some((lo - 0.04 * span, hi + 0.9 * span));
+    }
+    plot::write_png(path, &chart)
 }
 
 /// The Mach numbers of the rows, in increasing order.
@@ -158,12 +168,11 @@ fn velocities(plots: &Path, rows: &[RowResult]) -> Result<()> {
         "Fig. 5b: u_comp and V_CF against Eqs 14-15",
         "velocity (m/s)",
     );
-    chart.legend = Legend::UpperRight;
     measured(&mut chart, rows, "u_comp", 1.0, "u_comp");
     measured(&mut chart, rows, "V_CF", 1.0, "V_CF");
     theory_curves(&mut chart, rows, "Eq 14", Style::Line, |t| t.u_comp);
     theory_curves(&mut chart, rows, "Eq 15", Style::Dashed, |t| t.v_cf);
-    plot::write_png(&plots.join("fig5b_velocities.png"), &chart)
+    write_with_legend_room(&plots.join("fig5b_velocities.png"), chart)
 }
 
 /// Fig. 7: θ_plateau against Eq. 24 (isothermal) and Eqs. 24-25 (non-isothermal), and the
@@ -184,7 +193,7 @@ fn plateau(plots: &Path, rows: &[RowResult]) -> Result<()> {
     reference(&mut chart, rows, "single-phase model", |r| {
         r.single_phase_plateau.unwrap_or(f64::NAN)
     });
-    plot::write_png(&plots.join("fig7_theta_plateau.png"), &chart)
+    write_with_legend_room(&plots.join("fig7_theta_plateau.png"), chart)
 }
 
 /// Fig. 17: P_upstream against Table 1's P_r and Eq. 16's P5 (bar).
@@ -196,5 +205,5 @@ fn upstream_pressure(plots: &Path, rows: &[RowResult]) -> Result<()> {
     measured(&mut chart, rows, "P_upstream_steady", 1e-5, "P_upstream");
     reference(&mut chart, rows, "P_r (Table 1)", |r| r.table1.p_r_bar);
     theory_curves(&mut chart, rows, "P5 (Eq 16)", Style::Dashed, |t| t.p5_bar);
-    plot::write_png(&plots.join("fig17_p_upstream.png"), &chart)
+    write_with_legend_room(&plots.join("fig17_p_upstream.png"), chart)
 }
