@@ -22,6 +22,14 @@ pub enum Error {
         /// The underlying I/O error.
         source: std::io::Error,
     },
+    /// The output folder could not be created (exit code 1).
+    #[error("{}: cannot create the output folder: {source}; choose another with --out", path.display())]
+    OutputFolder {
+        /// The folder.
+        path: PathBuf,
+        /// Why it could not be created.
+        source: std::io::Error,
+    },
     /// The solution went non-physical: where and when (exit code 1).
     #[error("run went unstable at t = {t:.6e} s, {location}: {detail}")]
     Unstable {

@@ -138,7 +138,7 @@ pub fn run(case: &Case, realizations: usize, ctx: &RunContext) -> Result<Ensembl
         return Err(CaseError::Argument("--realizations 0: must be at least 1".into()).into());
     }
     let dir = &ctx.out_dir;
-    output::create_dir(dir)?;
+    output::create_output_dir(dir)?;
     output::write_file(&dir.join("case.toml"), &case.to_toml())?;
     let seeds: Vec<u64> = (0..realizations as u64).map(|k| base + k).collect();
     // the manifest first, so that an interrupted ensemble's folder is known as one

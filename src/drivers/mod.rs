@@ -6,6 +6,7 @@
 pub mod cmp_pic;
 pub mod dem;
 pub mod ensemble;
+pub mod folder;
 pub mod gas;
 pub mod infiltration;
 pub mod interrupt;
@@ -66,7 +67,7 @@ pub fn restart_case(case: &Case, ctx: &RunContext, from: &Path) -> Result<RunRep
 }
 
 /// Whether two paths name the same folder.
-pub(crate) fn same_folder(a: &Path, b: &Path) -> bool {
+pub fn same_folder(a: &Path, b: &Path) -> bool {
     match (a.canonicalize(), b.canonicalize()) {
         (Ok(a), Ok(b)) => a == b,
         _ => a == b,
@@ -74,13 +75,31 @@ pub(crate) fn same_folder(a: &Path, b: &Path) -> bool {
 }
 
 fn run_or_restart(case: &Case, ctx: &RunContext, from: Option<&Path>) -> Result<RunReport> {
-    output::create_dir(&ctx.out_dir)?;
-    output::write_file(&ctx.out_dir.join("case.toml"), &case.to_toml())?;
+    output::create_output_dir(&ctx.out_dir)?;
+    let case_file = ctx.out_dir.join("case.toml");
+    let fresh = !case_file.exists();
+    output::write_file(&case_file, &case.to_toml())?;
+    let report = solve(case, ctx, from).inspect_err(|e| {
+        // a run refused before it started (bad input, an unusable checkpoint) leaves the
+        // folder as it found it, so that it can be run into again
+        if fresh && (e.exit_code() == 2 || matches!(e, Error::Checkpoint { .. })) {
+            let _ = std::fs::remove_file(&case_file);
+        }
+    })?;
+    output::write_json(
+        &ctx.out_dir.join("summary.json"),
+        &Value::Object(summary(case, &report)?),
+    )?;
+    Ok(report)
+}
+
+/// Runs the model's driver on a thread pool of the requested size.
+fn solve(case: &Case, ctx: &RunContext, from: Option<&Path>) -> Result<RunReport> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(ctx.threads.unwrap_or(0))
         .build()
         .map_err(|e| Error::Output(format!("cannot start the thread pool: {e}")))?;
-    let report = pool.install(|| match case {
+    pool.install(|| match case {
         Case::Infiltration(c) => infiltration::run(c, ctx),
         Case::Gas(c) => gas::run(c, ctx),
         Case::Dem(c) => dem::run(c, ctx),
@@ -88,12 +107,7 @@ fn run_or_restart(case: &Case, ctx: &RunContext, from: Option<&Path>) -> Result<
             Some(from) => cmp_pic::restart(c, ctx, from),
             None => cmp_pic::run(c, ctx),
         },
-    })?;
-    output::write_json(
-        &ctx.out_dir.join("summary.json"),
-        &Value::Object(summary(case, &report)?),
-    )?;
-    Ok(report)
+    })
 }
 
 /// `summary.json`: the common fields ([`results::Header`]), then the model's results.

@@ -22,6 +22,15 @@ pub fn create_dir(path: &Path) -> Result<()> {
     std::fs::create_dir_all(path).map_err(|e| Error::io(path, e))
 }
 
+/// Creates a run's output folder and its parents; a folder that cannot be made is a
+/// failed run (exit code 1) that says so.
+pub fn create_output_dir(path: &Path) -> Result<()> {
+    std::fs::create_dir_all(path).map_err(|source| Error::OutputFolder {
+        path: path.to_path_buf(),
+        source,
+    })
+}
+
 /// Writes a file whole.
 pub fn write_file(path: &Path, contents: &str) -> Result<()> {
     std::fs::write(path, contents).map_err(|e| Error::io(path, e))
