@@ -15,6 +15,7 @@ pub mod infiltration;
 pub mod keys;
 mod locate;
 mod overrides;
+pub mod size;
 mod table;
 
 use std::fmt;
@@ -336,6 +337,17 @@ fn parse_model<T: DeserializeOwned + Validate>(
     case.validate()
         .map_err(|invalid| invalid_at(source, overridden, invalid))?;
     Ok(case)
+}
+
+/// A bad value found once the case is loaded (its size against the memory, say), reported
+/// as validation reports one: with the line of the key in the file, or `(--set)` where one
+/// of the `overrides` (`KEY=VALUE`) set it.
+pub fn refuse(source: &Source, overrides: &[String], invalid: Invalid) -> CaseError {
+    let keys: Vec<String> = overrides
+        .iter()
+        .filter_map(|a| a.split_once('=').map(|(k, _)| k.trim().to_string()))
+        .collect();
+    invalid_at(source, &keys, invalid)
 }
 
 fn invalid_at(source: &Source, overridden: &[String], invalid: Invalid) -> CaseError {
