@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 use super::common::{Numerics, NumericsModel};
 use super::keys::{self, Field, Slot, absent};
 use super::table::keyword;
-use super::{Invalid, require_open, require_positive};
+use super::{Invalid, num, require_open, require_positive};
 use crate::parcels::packing::PackingSpec;
 use crate::parcels::{self, ContactLaw};
 use crate::theory;
@@ -30,6 +30,12 @@ pub const COMPRESSED_OVERLAP: f64 = 0.02;
 /// A box must be at least this many largest diameters long on every axis (periodic images
 /// must be unambiguous and a column must hold parcels).
 pub const MIN_EXTENT_IN_D_MAX: f64 = 3.0;
+
+/// Largest overlap, relative to the smallest diameter, that an impact may reach for the
+/// DEM to resolve it: a tenth of the overlap at which a run stops as unstable
+/// (`parcels::verlet::UNSTABLE_OVERLAP_REL`, 0.5), so that a contact spans many steps of
+/// small overlap as the spring-dashpot law assumes.
+pub const IMPACT_OVERLAP_MAX: f64 = 0.05;
 
 /// A model whose `[column]` is a bed of DEM parcels.
 pub trait ColumnModel {
@@ -408,6 +414,30 @@ impl<M: ColumnModel + NumericsModel> Bed<'_, M> {
             max_overlap_rel: self.packing.max_overlap,
             seed: self.seed,
         }
+    }
+
+    /// The check that contacts are stiff enough for the two lightest parcels meeting at
+    /// `speed` (m/s; `cause` says what sets it): the largest overlap of such an impact,
+    /// v sqrt(m*/k_n), stays below [`IMPACT_OVERLAP_MAX`] of `column.d_min`.
+    pub(super) fn validate_impact(&self, speed: f64, cause: &str) -> Result<(), Invalid> {
+        let c = self.column;
+        let reduced_mass = 0.5 * self.parcels.model().mass(c.d_min, c.rho_p);
+        let k_n = self.contact.k_n;
+        let overlap = speed * (reduced_mass / k_n).sqrt() / c.d_min;
+        if !(overlap > IMPACT_OVERLAP_MAX) {
+            return Ok(());
+        }
+        let needed = reduced_mass * (speed / (IMPACT_OVERLAP_MAX * c.d_min)).powi(2);
+        Err(Invalid::new(
+            "contact.k_n",
+            num(k_n),
+            format!(
+                "too soft for the DEM to resolve the impacts: parcels meeting at {speed:.1} m/s \
+                 ({cause}) would overlap by {overlap:.2} of column.d_min (v sqrt(m*/k_n)), above \
+                 the {IMPACT_OVERLAP_MAX} the contact law resolves; contact.k_n must be at least \
+                 {needed:.3e} N/m (or the parcels driven less hard)"
+            ),
+        ))
     }
 
     /// The checks of the shared tables, in their order; `packed`: the parcels start as a

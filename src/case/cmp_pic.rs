@@ -449,6 +449,31 @@ impl CmpPicCase {
     }
 }
 
+impl CmpPicCase {
+    /// The contacts resolve the parcels' impacts: behind the compaction front they move at
+    /// u_comp (Eq 14), a lattice at `initial.parcel_velocity`.
+    fn validate_impact(&self) -> Result<(), Invalid> {
+        let c = &self.column;
+        let (speed, cause) = match self.initial.parcels {
+            Arrangement::Packing if self.initial.gas == GasStart::Shock => (
+                crate::theory::compacted_velocity(
+                    self.p_r(),
+                    self.gas.p0,
+                    c.rho_p,
+                    c.phi0,
+                    c.phi_comp,
+                ),
+                "u_comp of Eq 14, from the face pressure and column.rho_p",
+            ),
+            _ => (
+                self.initial.parcel_velocity.abs(),
+                "initial.parcel_velocity",
+            ),
+        };
+        self.bed().validate_impact(speed, cause)
+    }
+}
+
 impl Column<CmpPicCase> {
     /// The checks of the keys only this model's column has.
     fn validate_coupled(&self) -> Result<(), Invalid> {
@@ -577,6 +602,7 @@ impl Validate for CmpPicCase {
         self.validate_grid()?;
         self.validate_start()?;
         self.numerics.validate_gas()?;
+        self.validate_impact()?;
         self.coupling.validate()?;
         self.time.validate(self.column.length)?;
         self.output.validate(self.time.t_end, self.column.length)

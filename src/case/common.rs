@@ -38,12 +38,74 @@ impl GasProperties {
                 "must be above 1",
             ));
         }
+        if self.gamma > GAMMA_MAX {
+            return Err(Invalid::new(
+                "gas.gamma",
+                num(self.gamma),
+                "must not exceed 5/3: no ideal gas has more (a monatomic gas has 5/3)",
+            ));
+        }
         require_positive("gas.R", self.r_gas)?;
         require_positive("gas.mu", self.mu)?;
         require_positive("gas.P0", self.p0)?;
-        require_positive("gas.T0", self.t0)
+        let t0 = self.t0;
+        if !(T_MIN..=T_MAX).contains(&t0) {
+            return Err(Invalid::new(
+                "gas.T0",
+                num(t0),
+                format!(
+                    "must lie in [{T_MIN}, {T_MAX}] K: air liquefies below about {T_MIN} K, and \
+                     above {T_MAX} K vibrational excitation and dissociation change γ"
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The checks of a shock of Mach `mach` (named `key`) into this gas: above 1, and weak
+    /// enough that the gas behind its reflection (Eq. 26's T_r) stays an ideal gas of
+    /// constant γ, below [`T_MAX`].
+    pub fn require_mach(&self, key: &str, mach: f64) -> Result<(), Invalid> {
+        if !(mach > 1.0 && mach.is_finite()) {
+            return Err(Invalid::new(key, num(mach), "must be above 1 (a shock)"));
+        }
+        let reflected = |m: f64| crate::theory::reflected_temperature(m, self.gamma, self.t0);
+        let t_r = reflected(mach);
+        if t_r <= T_MAX {
+            return Ok(());
+        }
+        // T_r grows with the Mach number: bisect for the largest one allowed
+        let (mut lo, mut hi) = (1.0, mach.min(1e3));
+        for _ in 0..100 {
+            let mid = 0.5 * (lo + hi);
+            if reflected(mid) > T_MAX {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        Err(Invalid::new(
+            key,
+            num(mach),
+            format!(
+                "the gas behind the reflected shock would reach T_r = {t_r:.3e} K (Eq 26); an \
+                 ideal gas of constant γ = {} holds below {T_MAX} K (vibrational excitation and \
+                 dissociation above), so from gas.T0 = {} K the Mach number must be at most \
+                 {lo:.2}",
+                num(self.gamma),
+                num(self.t0)
+            ),
+        ))
     }
 }
+
+/// Largest ratio of specific heats of an ideal gas (monatomic).
+pub const GAMMA_MAX: f64 = 5.0 / 3.0;
+/// Lowest ambient temperature (K): air liquefies near 80 K at 1 bar.
+pub const T_MIN: f64 = 80.0;
+/// Highest gas temperature the ideal gas of constant γ stands for (K): above it the
+/// vibrational modes of N2 and O2 and the dissociation of O2 change γ.
+pub const T_MAX: f64 = 2000.0;
 
 /// The check of a `[time]` that runs `steps` gas steps, or to `t_end` where not given.
 pub(super) fn require_steps_or_end(steps: Option<u64>, t_end: f64) -> Result<(), Invalid> {
@@ -105,13 +167,7 @@ impl<M: ShockModel> Shock<M> {
 
     /// The checks of the keys both models have, the face pressure against `gas.P0`.
     pub(super) fn validate(&self, gas: &GasProperties) -> Result<(), Invalid> {
-        if !(self.mach > 1.0 && self.mach.is_finite()) {
-            return Err(Invalid::new(
-                "shock.mach",
-                num(self.mach),
-                "must be above 1 (a shock)",
-            ));
-        }
+        gas.require_mach("shock.mach", self.mach)?;
         if let Some(bar) = self.p_r_bar {
             if !(bar * 1e5 > gas.p0 && bar.is_finite()) {
                 return Err(Invalid::new(

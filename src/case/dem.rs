@@ -206,6 +206,10 @@ impl Validate for DemCase {
         self.bed().validate(self.initial.setup == Setup::Packing)?;
         self.boundary.validate()?;
         self.initial.validate(&self.boundary)?;
+        // two parcels at the initial speed (or one and the piston) meet at twice it
+        let speed = 2.0 * self.initial.speed.max(self.boundary.piston_speed);
+        self.bed()
+            .validate_impact(speed, "twice initial.speed or boundary.piston_speed")?;
         let t_end = self.time.t_end;
         require_zero_or_positive("time.t_end", t_end)?;
         self.output.validate(t_end)

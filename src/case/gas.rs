@@ -331,15 +331,7 @@ impl InitialSpec {
                 positive_state("initial.left", &self.left)?;
                 positive_state("initial.right", &self.right)?;
             }
-            InitialKind::Shock => {
-                if !(self.mach > 1.0 && self.mach.is_finite()) {
-                    return Err(Invalid::new(
-                        "initial.mach",
-                        self.mach,
-                        "must be above 1 (a shock)",
-                    ));
-                }
-            }
+            InitialKind::Shock => {}
             InitialKind::DensityWave => {
                 positive_state("initial.state", &self.state)?;
                 if !(0.0..1.0).contains(&self.amplitude) {
@@ -431,6 +423,9 @@ impl Validate for GasCase {
         self.gas.validate()?;
         self.grid.validate()?;
         self.initial.validate()?;
+        if self.initial.kind == InitialKind::Shock {
+            self.gas.require_mach("initial.mach", self.initial.mach)?;
+        }
         self.porosity.validate()?;
         self.boundary.validate(self.dimension())?;
         self.validate_cell_counts()?;
