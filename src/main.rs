@@ -1,15 +1,47 @@
 //! The `shockbed` command line: parses arguments, calls the library, maps errors to exit codes.
 
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
 use shockbed::Error;
-use shockbed::case::{self, CaseError, Source, builtin};
+use shockbed::case::size::{self, Limit};
+use shockbed::case::{self, Case, CaseError, Source, builtin};
+use shockbed::drivers::folder::{self, Claim};
 use shockbed::drivers::sweep;
-use shockbed::drivers::{RunContext, ensemble, restart_case, run_case};
+use shockbed::drivers::{RunContext, ensemble, restart_case, run_case, same_folder};
 use shockbed::theory::{self, PaperConstants, TheoryInputs, TheoryRow};
+
+/// Writes a line to standard output; a failed write (a closed pipe) returns from the
+/// function with [`Error::Io`] on `standard output`, which `main` ends quietly.
+macro_rules! outln {
+    ($($arg:tt)*) => {
+        writeln!(std::io::stdout().lock(), $($arg)*).map_err(stdout_error)?
+    };
+}
+
+/// [`outln!`] without the line break.
+macro_rules! out {
+    ($($arg:tt)*) => {
+        write!(std::io::stdout().lock(), $($arg)*).map_err(stdout_error)?
+    };
+}
+
+/// The name standard output goes by in an [`Error::Io`].
+const STDOUT: &str = "standard output";
+
+fn stdout_error(e: std::io::Error) -> Error {
+    Error::io(STDOUT, e)
+}
+
+/// Whether an error is standard output's reader having gone away (`| head`): a command
+/// line tool then stops quietly.
+fn closed_pipe(e: &Error) -> bool {
+    matches!(e, Error::Io { path, source }
+        if path.as_os_str() == STDOUT && source.kind() == std::io::ErrorKind::BrokenPipe)
+}
 
 /// Shock waves driving gas through granular media: closed-form theory, the single-phase
 /// infiltration model, and CMP-PIC (gas and DEM parcels coupled four-way).
@@ -39,8 +71,17 @@ enum Command {
         #[arg(long, value_name = "N")]
         realizations: Option<usize>,
         /// Output folder (default out/<case name>/; with --restart, the restarted folder).
+        /// A folder that holds another run's results is refused without --overwrite.
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Replace the results of another run in the output folder: its files (and an
+        /// ensemble's member folders) are removed before the run starts.
+        #[arg(long)]
+        overwrite: bool,
+        /// Refuse a case whose memory estimate exceeds SIZE (e.g. 8GiB, 500M; default: the
+        /// memory the machine has available).
+        #[arg(long, value_name = "SIZE", value_parser = size::parse_bytes)]
+        max_memory: Option<f64>,
         #[command(flatten)]
         options: RunOptions,
     },
@@ -48,7 +89,8 @@ enum Command {
     Cases,
     /// Print a built-in case as a complete TOML file, every default written out.
     ShowCase { name: String },
-    /// Validate a case (file or built-in name) and print it resolved.
+    /// Validate a case (file or built-in name), print its size estimate (on stderr) and the
+    /// resolved case.
     Check {
         case: String,
         #[arg(long = "set", value_name = "KEY=VALUE")]
@@ -133,6 +175,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     match execute(cli.command) {
         Ok(()) => ExitCode::SUCCESS,
+        Err(e) if closed_pipe(&e) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e}");
             ExitCode::from(e.exit_code() as u8)
@@ -158,30 +201,47 @@ fn execute(command: Command) -> Result<(), Error> {
             restart,
             realizations,
             out,
+            overwrite,
+            max_memory,
             options,
-        } => run(file, case, restart, realizations, out, &options),
+        } => {
+            let target = Target {
+                out,
+                overwrite,
+                max_memory,
+            };
+            run(file, case, restart, realizations, target, &options)
+        }
         Command::Cases => {
             let cases = builtin::all();
             let width = cases.iter().map(|c| c.name.len()).max().unwrap_or(0);
             for c in cases {
-                println!("{:width$}  {}", c.name, c.description());
+                outln!("{:width$}  {}", c.name, c.description());
             }
             Ok(())
         }
         Command::ShowCase { name } => {
             let b = builtin::find(&name)?;
             let case = case::load(&b.source(), &[])?;
-            println!(
+            outln!(
                 "# {}\n# Every key with its value; edit and run with `shockbed run FILE`.\n",
                 b.description()
             );
-            print!("{}", case.to_toml());
+            out!("{}", case.to_toml());
             Ok(())
         }
         Command::Check { case: name, set } => {
             let case = case::load(&source_of(&name)?, &set)?;
             eprintln!("{name}: valid {} case `{}`", case.model(), case.name());
-            print!("{}", case.to_toml());
+            let estimate = size::estimate(&case);
+            let fits = size::available_memory()
+                .map(|b| estimate.check(1, Limit::Available(b)))
+                .unwrap_or(Ok(()));
+            match fits {
+                Ok(()) => eprintln!("{estimate}"),
+                Err(refused) => eprintln!("{estimate}\n`run` would refuse it: {refused}"),
+            }
+            out!("{}", case.to_toml());
             Ok(())
         }
         Command::Theory {
@@ -196,22 +256,21 @@ fn execute(command: Command) -> Result<(), Error> {
             format,
         } => {
             if let Some(e) = porosity_2d {
-                println!(
+                outln!(
                     "{}",
                     theory::porosity_3d_from_2d(e, theory::DEFAULT_KNEE_2D)
                 );
                 return Ok(());
             }
             if let Some(e) = porosity_3d {
-                println!(
+                outln!(
                     "{}",
                     theory::porosity_2d_from_3d(e, theory::DEFAULT_KNEE_2D)
                 );
                 return Ok(());
             }
             let rows = theory_rows(case, all, ms, phi0, phi_comp, pr_bar)?;
-            print_theory(&rows, format);
-            Ok(())
+            print_theory(&rows, format)
         }
         Command::Sweep {
             model,
@@ -222,16 +281,24 @@ fn execute(command: Command) -> Result<(), Error> {
     }
 }
 
-/// `shockbed run`: a case file, a built-in case, the default case, or a restart.
-fn run(
+/// Where `shockbed run` writes and what it may replace or allocate there.
+struct Target {
+    /// `--out`.
+    out: Option<PathBuf>,
+    /// `--overwrite`.
+    overwrite: bool,
+    /// `--max-memory` (bytes).
+    max_memory: Option<f64>,
+}
+
+/// The case `shockbed run` was given: a file, a built-in, the default, or a restarted
+/// run's `case.toml`.
+fn run_source(
     file: Option<PathBuf>,
     case: Option<String>,
-    restart: Option<PathBuf>,
-    realizations: Option<usize>,
-    out: Option<PathBuf>,
-    options: &RunOptions,
-) -> Result<(), Error> {
-    let source = match (file, case, &restart) {
+    restart: &Option<PathBuf>,
+) -> Result<Source, Error> {
+    Ok(match (file, case, restart) {
         (_, _, Some(dir)) => {
             let path = dir.join("case.toml");
             if !path.is_file() {
@@ -246,9 +313,44 @@ fn run(
         (Some(f), _, _) => Source::from_file(&f)?,
         (None, Some(name), _) => builtin::find(&name)?.source(),
         (None, None, None) => builtin::find(builtin::DEFAULT_CASE)?.source(),
+    })
+}
+
+/// Refuses a case whose size estimate, `copies` times (ensemble members side by side),
+/// exceeds `--max-memory` or the memory the machine has available; before anything is
+/// allocated or written.
+fn check_memory(
+    source: &Source,
+    overrides: &[String],
+    case: &Case,
+    copies: usize,
+    max_memory: Option<f64>,
+) -> Result<(), Error> {
+    let limit = match max_memory {
+        Some(bytes) => Some(Limit::Flag(bytes)),
+        None => size::available_memory().map(Limit::Available),
     };
+    if let Some(limit) = limit {
+        size::estimate(case)
+            .check(copies, limit)
+            .map_err(|invalid| case::refuse(source, overrides, invalid))?;
+    }
+    Ok(())
+}
+
+/// `shockbed run`: a case file, a built-in case, the default case, or a restart.
+fn run(
+    file: Option<PathBuf>,
+    case: Option<String>,
+    restart: Option<PathBuf>,
+    realizations: Option<usize>,
+    target: Target,
+    options: &RunOptions,
+) -> Result<(), Error> {
+    let source = run_source(file, case, &restart)?;
     let case = case::load(&source, &options.set)?;
-    let out_dir = out
+    let out_dir = target
+        .out
         .or_else(|| restart.clone())
         .unwrap_or_else(|| PathBuf::from("out").join(case.name()));
     let ctx = RunContext {
@@ -256,12 +358,21 @@ fn run(
         quiet: options.quiet,
         threads: options.threads()?,
     };
-    shockbed::drivers::interrupt::install();
     let realizations = match (realizations, &restart) {
         (Some(n), _) => Some(n),
         (None, Some(dir)) => ensemble::size(dir)?,
         (None, None) => None,
     };
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let copies = realizations.map_or(1, |n| n.min(ctx.threads.unwrap_or(cores)));
+    check_memory(&source, &options.set, &case, copies, target.max_memory)?;
+    let claim = match &restart {
+        Some(dir) if same_folder(dir, &out_dir) => Claim::Continue,
+        _ if target.overwrite => Claim::Overwrite,
+        _ => Claim::Fresh,
+    };
+    folder::claim(&out_dir, claim)?;
+    shockbed::drivers::interrupt::install();
     if let Some(n) = realizations {
         let summary = ensemble::run(&case, n, &ctx)?;
         if !options.quiet {
@@ -377,10 +488,10 @@ fn theory_rows(
     Ok(vec![theory::evaluate("custom", &inputs)])
 }
 
-fn print_theory(rows: &[TheoryRow], format: Format) {
+fn print_theory(rows: &[TheoryRow], format: Format) -> Result<(), Error> {
     match format {
         Format::Csv => {
-            println!("{}", theory::THEORY_CSV_HEADER);
+            outln!("{}", theory::THEORY_CSV_HEADER);
             for r in rows {
                 let v = [
                     r.mach,
@@ -401,7 +512,7 @@ fn print_theory(rows: &[TheoryRow], format: Format) {
                     .iter()
                     .map(|x| shockbed::output::csv::format_number(*x))
                     .collect();
-                println!("{},{}", r.case, cells.join(","));
+                outln!("{},{}", r.case, cells.join(","));
             }
         }
         Format::Json => {
@@ -414,36 +525,43 @@ fn print_theory(rows: &[TheoryRow], format: Format) {
                     v
                 })
                 .collect();
-            println!(
+            outln!(
                 "{}",
                 serde_json::to_string_pretty(&list).expect("theory rows serialise")
             );
         }
         Format::Text => {
             for r in rows {
-                println!(
+                outln!(
                     "{}  (Ms = {}, P_r = {} bar, phi0 = {}, phi_comp = {})",
-                    r.case, r.mach, r.p_r_bar, r.phi0, r.phi_comp
+                    r.case,
+                    r.mach,
+                    r.p_r_bar,
+                    r.phi0,
+                    r.phi_comp
                 );
-                println!("  P5 (Eq 16)                   {:.4} bar", r.p5_bar);
-                println!("  T_r (Eq 26)                  {:.2} K", r.t_r);
-                println!("  k0 (Eq 13)                   {:.4e} m^2", r.k0);
-                println!("  u_comp (Eq 14)               {:.4} m/s", r.u_comp);
-                println!("  V_CF (Eq 15)                 {:.4} m/s", r.v_cf);
-                println!(
+                outln!("  P5 (Eq 16)                   {:.4} bar", r.p5_bar);
+                outln!("  T_r (Eq 26)                  {:.2} K", r.t_r);
+                outln!("  k0 (Eq 13)                   {:.4e} m^2", r.k0);
+                outln!("  u_comp (Eq 14)               {:.4} m/s", r.u_comp);
+                outln!("  V_CF (Eq 15)                 {:.4} m/s", r.v_cf);
+                outln!(
                     "  V_sc, t_sc (Eq 20)           {:.4} m/s, {:.4e} s",
-                    r.v_sc, r.t_sc
+                    r.v_sc,
+                    r.t_sc
                 );
-                println!("  theta_plateau iso (Eq 24)    {:.4}", r.theta_plateau_iso);
-                println!(
+                outln!("  theta_plateau iso (Eq 24)    {:.4}", r.theta_plateau_iso);
+                outln!(
                     "  theta_plateau non-iso (24-25) {:.4}",
                     r.theta_plateau_noniso
                 );
-                println!(
+                outln!(
                     "  2D area fractions (Eq 21)    phi0 {:.4}, phi_comp {:.4}",
-                    r.phi0_2d, r.phi_comp_2d
+                    r.phi0_2d,
+                    r.phi_comp_2d
                 );
             }
         }
     }
+    Ok(())
 }
