@@ -56,11 +56,13 @@ pub fn markers(dir: &Path) -> Vec<&'static str> {
 /// `claim` is [`Claim::Fresh`]; emptied of every run file with [`Claim::Overwrite`].
 pub fn claim(dir: &Path, claim: Claim) -> Result<()> {
     if dir.exists() && !dir.is_dir() {
-        return Err(CaseError::Argument(format!(
-            "--out {}: exists and is not a folder",
-            dir.display()
-        ))
-        .into());
+        return Err(Error::OutputFolder {
+            path: dir.to_path_buf(),
+            source: std::io::Error::new(
+                std::io::ErrorKind::AlreadyExists,
+                "a file of that name is there",
+            ),
+        });
     }
     let found = markers(dir);
     match claim {
