@@ -324,3 +324,31 @@ fn an_output_folder_that_cannot_be_made_is_a_clear_failure() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn every_long_phase_reports_progress_unless_quiet() {
+    let dir = temp_dir("phases");
+    let run = |out: &str, quiet: bool| {
+        let mut args = vec!["run", "--out", out];
+        args.extend(["--set", "time.t_end=1e-4", "--set", "output.times=[]"]);
+        args.extend(["--set", "output.plots=false", "--set", "output.vtk=false"]);
+        if quiet {
+            args.push("--quiet");
+        }
+        shockbed(&args)
+    };
+    let loud = dir.join("loud");
+    let o = run(loud.to_str().unwrap(), false);
+    let message = stderr(&o);
+    assert!(o.status.success(), "{message}");
+    // stderr is a pipe here: status lines, the first of each phase at once
+    assert!(message.contains("packing: 0 of "), "{message}");
+    assert!(message.contains("parcels placed"), "{message}");
+    assert!(message.contains("settling: energy"), "{message}");
+    assert!(message.contains("C-1.56-0.5-quick: 0%"), "{message}");
+    let quiet = dir.join("quiet");
+    let o = run(quiet.to_str().unwrap(), true);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).is_empty(), "{}", stderr(&o));
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -21,8 +21,8 @@ use crate::parcels::verlet::smallest_contact_time;
 use crate::parcels::{ContactLaw, store::contact_measure};
 
 /// What every run holds whatever its size: the binary, the embedded font, thread stacks,
-/// the allocator's arenas (bytes).
-pub const BASE_BYTES: f64 = 40e6;
+/// the figures' bitmaps (bytes; a gas-only Sod run peaks at 9 MB).
+pub const BASE_BYTES: f64 = 12e6;
 /// Ghost layers on each side of a gas axis (WENO5).
 const GHOSTS: f64 = 6.0;
 /// Bytes per node of the infiltration column (pressure, coefficients, Newton's work arrays).
@@ -30,22 +30,20 @@ const NODE_BYTES: f64 = 8.0 * 24.0;
 /// Bytes per entry of the neighbour list: the partner's index and its pair damping, and
 /// the per-parcel lists it is gathered from at a rebuild.
 const NEIGHBOUR_BYTES: f64 = 24.0;
+/// Bytes per parcel: the store (id, position, velocity, acceleration, diameters, mass),
+/// the neighbour search (reference positions, cell keys), the coupling's frozen drag
+/// state and cloud-in-cell stencil, the packing's buckets and the outputs' tessellation
+/// (measured: 1.0 kB in 2D, 0.8 kB in 3D, docs/performance.md).
+const PARCEL_BYTES: f64 = 1000.0;
 
-/// Bytes per padded gas cell in `d` dimensions: the conserved fields and two SSP-RK3
-/// stages, primitives, porosity and its gradient, the sources, and in CMP-PIC the
-/// deposits (solid fraction, parcel mass and momentum, ∇P, drag scale, scratch).
-fn cell_bytes(d: usize) -> f64 {
-    8.0 * (10.0 * d as f64 + 20.0)
-}
-
-/// Bytes per parcel in `d` dimensions: the store (id, position, velocity, acceleration,
-/// diameters, mass), the neighbour search (reference positions, cell keys), the coupling's
-/// frozen drag state and cloud-in-cell stencil, and the tessellation of the outputs.
-fn parcel_bytes(d: usize) -> f64 {
-    match d {
-        3 => 1600.0,
-        _ => 600.0,
-    }
+/// Bytes per padded gas cell in `d` dimensions: the conserved fields and the SSP-RK3
+/// stage, primitives, porosity and its gradient, the sources (a 1000² gas grid peaks at
+/// 146 B a cell); `coupled`: also CMP-PIC's deposits (solid fraction, parcel mass and
+/// momentum, ∇P, drag scale, scratch).
+fn cell_bytes(d: usize, coupled: bool) -> f64 {
+    let fields = 4.0 * d as f64 + 10.0;
+    let deposits = if coupled { 2.0 * d as f64 + 6.0 } else { 0.0 };
+    8.0 * (fields + deposits)
 }
 
 /// The size of a case.
@@ -324,7 +322,7 @@ fn gas(c: &GasCase) -> Estimate {
         cell_name: "gas cells",
         parcels: 0.0,
         neighbour_entries: 0.0,
-        bytes: BASE_BYTES + padded * cell_bytes(d),
+        bytes: BASE_BYTES + padded * cell_bytes(d, false),
         steps,
         dem_steps: 0.0,
         driver: Driver {
@@ -411,12 +409,11 @@ fn dem_steps(t_end: f64, d_min: f64, rho_p: f64, law: &ContactLaw, fraction: f64
     t_end / (fraction * smallest_contact_time(&[m, m], law))
 }
 
-fn bed_bytes(d: usize, bed: &BedSize) -> f64 {
-    bed.parcels * parcel_bytes(d) + bed.entries * NEIGHBOUR_BYTES
+fn bed_bytes(bed: &BedSize) -> f64 {
+    bed.parcels * PARCEL_BYTES + bed.entries * NEIGHBOUR_BYTES
 }
 
 fn dem(c: &DemCase) -> Estimate {
-    let d = c.column.dimension;
     let mut bed = bed_size(&c.bed());
     if c.initial.setup == Setup::Collision {
         bed.parcels = 2.0;
@@ -430,7 +427,7 @@ fn dem(c: &DemCase) -> Estimate {
         c.numerics.dt_fraction,
     );
     let parcels = bed.parcels;
-    let bytes = BASE_BYTES + bed_bytes(d, &bed);
+    let bytes = BASE_BYTES + bed_bytes(&bed);
     let driver = dominant(bed.factors);
     Estimate {
         cells: 0.0,
@@ -458,8 +455,8 @@ fn cmp_pic(c: &CmpPicCase) -> Estimate {
         bed.parcels = cells * c.column.length / c.tube_length();
         bed.entries = bed.parcels * 2f64.powi(d as i32 + 1);
     }
-    let gas_bytes = padded * cell_bytes(d);
-    let parcel_bytes = bed_bytes(d, &bed);
+    let gas_bytes = padded * cell_bytes(d, true);
+    let parcel_bytes = bed_bytes(&bed);
     let speed = match c.initial.gas {
         GasStart::Shock => behind_shock_speed(&c.gas, c.shock.mach),
         GasStart::Uniform => c.initial.gas_velocity.abs() + sound_speed(&c.gas),

@@ -16,11 +16,11 @@ use super::run_loop::{self, Cursor, End, Ending, Finish, Model, Schedule, Target
 use crate::error::{Error, Result};
 use crate::output::csv::CsvWriter;
 use crate::output::plot::{self, Chart, DiscPicture, Series, Style};
-use crate::output::progress::Progress;
+use crate::output::progress::{PHASE, Progress};
 use crate::output::{self, pvd};
 
 use crate::parcels::boundary::Domain;
-use crate::parcels::packing::{Packing, PackingError, pack};
+use crate::parcels::packing::{Packing, PackingError, pack_observed};
 use crate::parcels::setup;
 use crate::parcels::store::Parcels;
 use crate::parcels::verlet::{NoExternal, Simulation, smallest_contact_time};
@@ -39,7 +39,7 @@ struct Prepared<const D: usize> {
 /// The parcels and box a case starts from (its packing with the initial velocities, or
 /// the collision set-up), for benchmarks and callers that drive the stepper themselves.
 pub fn initial_state<const D: usize>(case: &DemCase) -> Result<(Parcels<D>, Domain<D>)> {
-    let prepared = prepare::<D>(case)?;
+    let prepared = prepare::<D>(case, true)?;
     Ok((prepared.parcels, prepared.domain))
 }
 
@@ -52,10 +52,17 @@ pub fn run(case: &DemCase, ctx: &RunContext) -> Result<RunReport> {
 }
 
 /// The packing of a bed's tables (a DEM or a CMP-PIC case's), at rest.
+/// A progress display of its stages unless `quiet`.
 pub fn pack_bed<const D: usize>(
     bed: &Bed<'_, impl ColumnModel + NumericsModel>,
+    quiet: bool,
 ) -> Result<Packing<D>> {
-    pack(&bed.packing_spec::<D>()).map_err(|e| match e {
+    let mut progress = Progress::new(PHASE, "packing", quiet);
+    let packed = pack_observed(&bed.packing_spec::<D>(), &mut |stage| {
+        progress.packing(stage)
+    });
+    progress.finish();
+    packed.map_err(|e| match e {
         PackingError::Unreachable { .. } => {
             let (key, value) = bed.column.target_key();
             Error::Case(CaseError::Limit {
@@ -66,12 +73,12 @@ pub fn pack_bed<const D: usize>(
     })
 }
 
-fn prepare<const D: usize>(case: &DemCase) -> Result<Prepared<D>> {
+fn prepare<const D: usize>(case: &DemCase, quiet: bool) -> Result<Prepared<D>> {
     let bed = case.bed();
     match case.initial.setup {
         Setup::Packing => {
             let start = Instant::now();
-            let packing = pack_bed::<D>(&bed)?;
+            let packing = pack_bed::<D>(&bed, quiet)?;
             let seconds = start.elapsed().as_secs_f64();
             let mut parcels = packing.parcels;
             if case.initial.speed > 0.0 {
@@ -203,7 +210,7 @@ impl<const D: usize> run_loop::Observer<Simulation<D>> for Observer<'_, D> {
 
 fn run_in<const D: usize>(case: &DemCase, ctx: &RunContext) -> Result<RunReport> {
     let dir = &ctx.out_dir;
-    let prepared = prepare::<D>(case)?;
+    let prepared = prepare::<D>(case, ctx.quiet)?;
     let mut domain = prepared.domain;
     if case.boundary.piston_speed > 0.0 {
         for wall in domain

@@ -123,6 +123,29 @@ pub enum PackingError {
     Unstable(Instability),
 }
 
+/// How far a packing has got, for a progress display.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Stage {
+    /// Random placement: parcels placed of all.
+    Placing {
+        /// Parcels placed so far.
+        placed: usize,
+        /// Parcels to place.
+        total: usize,
+    },
+    /// Growth under damped DEM: the solid fraction the parcels have reached, and the
+    /// target.
+    Growing {
+        /// Current solid fraction (the target × scale^D).
+        fraction: f64,
+        /// The packing's target fraction.
+        target: f64,
+    },
+}
+
+/// Parcels placed between two placement reports.
+const PLACING_REPORT: usize = 1000;
+
 /// Viscous drag −u/τ on every parcel: drains the relaxation's kinetic energy.
 struct ViscousDamping {
     rate: f64,
@@ -166,6 +189,7 @@ fn place<const D: usize>(
     diameters: &[f64],
     scale: f64,
     random: &mut Random,
+    observe: &mut dyn FnMut(Stage),
 ) -> Vec<[f64; D]> {
     let domain = Domain::with_walls(spec.extent, spec.periodic);
     let cell = scale * spec.d_max;
@@ -179,7 +203,13 @@ fn place<const D: usize>(
     order.sort_by(|&a, &b| diameters[b].total_cmp(&diameters[a]).then(a.cmp(&b)));
     let mut positions = vec![[0.0; D]; diameters.len()];
     let mut buckets: HashMap<[i64; D], Vec<usize>> = HashMap::new();
-    for &i in &order {
+    for (placed, &i) in order.iter().enumerate() {
+        if placed % PLACING_REPORT == 0 {
+            observe(Stage::Placing {
+                placed,
+                total: order.len(),
+            });
+        }
         let r = 0.5 * scale * diameters[i];
         let mut x = [0.0; D];
         for _attempt in 0..200 {
@@ -252,13 +282,22 @@ fn is_free<const D: usize>(
 
 /// Packs the box: diameters and positions from `spec.seed`, then growth under damped DEM.
 pub fn pack<const D: usize>(spec: &PackingSpec<D>) -> Result<Packing<D>, PackingError> {
+    pack_observed(spec, &mut |_| {})
+}
+
+/// [`pack`], telling `observe` how far it has got (every thousand parcels placed, every
+/// growth decision).
+pub fn pack_observed<const D: usize>(
+    spec: &PackingSpec<D>,
+    observe: &mut dyn FnMut(Stage),
+) -> Result<Packing<D>, PackingError> {
     let mut random = Random::new(spec.seed, STREAM_PACKING);
     let diameters = draw_diameters(spec, &mut random);
     let start = START_FRACTION[D.clamp(1, 3) - 1];
     let scale = (start / spec.phi_target).powf(1.0 / D as f64).min(1.0);
-    let positions = place(spec, &diameters, scale, &mut random);
+    let positions = place(spec, &diameters, scale, &mut random, observe);
     let (mut simulation, t_c) = shrunk_simulation(spec, &positions, &diameters, scale);
-    grow(spec, &mut simulation, &diameters, scale, t_c)?;
+    grow(spec, &mut simulation, &diameters, scale, t_c, observe)?;
     let steps = simulation.steps;
     let max_overlap_rel = simulation.max_overlap_rel;
     let Simulation {
@@ -325,6 +364,7 @@ fn grow<const D: usize>(
     diameters: &[f64],
     mut scale: f64,
     t_c: f64,
+    observe: &mut dyn FnMut(Stage),
 ) -> Result<(), PackingError> {
     let mut damping = ViscousDamping { rate: 0.2 / t_c };
     let tolerance = spec.max_overlap_rel;
@@ -341,6 +381,10 @@ fn grow<const D: usize>(
                 set_scale(simulation, diameters, next);
                 simulation.note_gap_change(spec.d_max * (next - scale));
                 scale = next;
+                observe(Stage::Growing {
+                    fraction: spec.phi_target * scale.powi(D as i32),
+                    target: spec.phi_target,
+                });
             }
         } else {
             let since = *full_size_at.get_or_insert(simulation.steps);

@@ -398,10 +398,11 @@ impl<const D: usize> run_loop::Observer<CoupledSimulation<D>> for Observer<'_, D
 fn start<const D: usize>(
     case: &CmpPicCase,
     from: Option<&Path>,
+    quiet: bool,
 ) -> Result<(CoupledSimulation<D>, DriverState)> {
     match from {
         None => {
-            let (sim, settle_residual) = setup::simulation::<D>(case)?;
+            let (sim, settle_residual) = setup::simulation_shown::<D>(case, quiet)?;
             let start = DriverState {
                 next_record: case.output.history_interval,
                 snapshots: 0,
@@ -502,7 +503,7 @@ fn run_in<const D: usize>(
 ) -> Result<RunReport> {
     let dir = &ctx.out_dir;
     let setup_start = Instant::now();
-    let (mut sim, start) = start::<D>(case, from)?;
+    let (mut sim, start) = start::<D>(case, from, ctx.quiet)?;
     let setup_seconds = setup_start.elapsed().as_secs_f64();
     let t_start = sim.time();
     let continued = from.is_some_and(|f| same_folder(f, dir));
@@ -534,6 +535,7 @@ fn run_in<const D: usize>(
     } = observer;
     let final_front = final_front.expect("finish took the final snapshot");
     if case.output.plots {
+        let figures = Progress::new(1, "writing figures", ctx.quiet);
         plots::write_all(
             case,
             &out.snapshots,
@@ -542,6 +544,7 @@ fn run_in<const D: usize>(
             dir,
         )?;
         plots::write_parcels_picture(case, &sim.dem.parcels, &final_front, sim.time(), dir)?;
+        figures.finish();
     }
     let timing = sim.timing();
     let results = CmpPicResults {

@@ -8,6 +8,7 @@ use crate::error::{Error, Result};
 use crate::gas::{
     Boundaries, Boundary, Grid, IdealGas, InflowState, Porosity, Scales, Slab, Solver, post_shock,
 };
+use crate::output::progress::{PHASE, Progress};
 use crate::parcels::verlet::smallest_contact_time;
 use crate::parcels::{ContactLaw, Domain, NoExternal, Parcels, Simulation};
 
@@ -52,8 +53,9 @@ pub fn contact_law(case: &CmpPicCase) -> ContactLaw {
 }
 
 /// The parcels and their box: a packed column shifted behind the upstream gas region, or
-/// the lattice of one d_min parcel per cell centre of the column.
-pub fn parcels<const D: usize>(case: &CmpPicCase) -> Result<(Parcels<D>, Domain<D>)> {
+/// the lattice of one d_min parcel per cell centre of the column; the packing's progress
+/// shown unless `quiet`.
+pub fn parcels<const D: usize>(case: &CmpPicCase, quiet: bool) -> Result<(Parcels<D>, Domain<D>)> {
     let extent: [f64; D] = std::array::from_fn(|k| {
         if k == 0 {
             case.tube_length()
@@ -65,7 +67,7 @@ pub fn parcels<const D: usize>(case: &CmpPicCase) -> Result<(Parcels<D>, Domain<
     let x0 = case.column_start();
     match case.initial.parcels {
         Arrangement::Packing => {
-            let mut parcels = crate::drivers::dem::pack_bed::<D>(&case.bed())?.parcels;
+            let mut parcels = crate::drivers::dem::pack_bed::<D>(&case.bed(), quiet)?.parcels;
             for x in parcels.position.iter_mut() {
                 x[0] += x0;
             }
@@ -223,7 +225,7 @@ const QUENCH_TOLERANCE: f64 = 1e-6;
 /// up to `packing.max_overlap`, whose elastic energy would set the bed rattling at
 /// m/s. DEM steps with the velocities zeroed every [`QUENCH_INTERVAL`] steps drain it.
 /// Returns the energy left, relative to the start.
-fn quench<const D: usize>(dem: &mut Simulation<D>) -> Result<f64> {
+fn quench<const D: usize>(dem: &mut Simulation<D>, progress: &mut Progress) -> Result<f64> {
     let start = dem.energy();
     if start <= 0.0 {
         return Ok(0.0);
@@ -235,6 +237,7 @@ fn quench<const D: usize>(dem: &mut Simulation<D>) -> Result<f64> {
             *v = [0.0; D];
         }
         energy = dem.energy();
+        progress.settling(energy / start, QUENCH_TOLERANCE);
         if energy <= QUENCH_TOLERANCE * start {
             break;
         }
@@ -248,12 +251,25 @@ fn quench<const D: usize>(dem: &mut Simulation<D>) -> Result<f64> {
 /// The coupled simulation of a case at t = 0, and the energy the settled bed kept
 /// relative to the packing (0 for a lattice).
 pub fn simulation<const D: usize>(case: &CmpPicCase) -> Result<(CoupledSimulation<D>, f64)> {
-    let (parcels, domain) = parcels::<D>(case)?;
+    simulation_shown(case, true)
+}
+
+/// [`simulation`], with the packing's and the settling's progress shown unless `quiet`.
+pub fn simulation_shown<const D: usize>(
+    case: &CmpPicCase,
+    quiet: bool,
+) -> Result<(CoupledSimulation<D>, f64)> {
+    let (parcels, domain) = parcels::<D>(case, quiet)?;
     let law = contact_law(case);
     let dem_dt = case.numerics.dt_fraction * smallest_contact_time(&parcels.mass, &law);
     let mut dem = Simulation::new(parcels, domain, law, dem_dt, case.numerics.skin);
     let residual = match case.initial.parcels {
-        Arrangement::Packing => quench(&mut dem)?,
+        Arrangement::Packing => {
+            let mut progress = Progress::new(PHASE, "settling", quiet);
+            let residual = quench(&mut dem, &mut progress);
+            progress.finish();
+            residual?
+        }
         Arrangement::Lattice => 0.0,
     };
     let gas = gas_solver::<D>(case)?;
