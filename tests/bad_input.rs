@@ -10,19 +10,8 @@ use std::path::Path;
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-use common::{builtin_case, builtin_error, temp_dir};
+use common::{builtin_case, builtin_error, shockbed, stderr, temp_dir};
 use shockbed::case::size::{self, Limit};
-
-fn shockbed(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_shockbed"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
 
 /// The files under `dir`, relative to it.
 fn files(dir: &Path) -> BTreeSet<String> {

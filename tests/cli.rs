@@ -1,21 +1,7 @@
 //! The `shockbed` binary: subcommands, outputs and exit codes, as a user scripts them.
 
 mod common;
-
-use std::process::{Command, Output};
-
-use common::temp_dir;
-
-fn shockbed(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_shockbed"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+use common::{shockbed, stderr, temp_dir};
 
 #[test]
 fn default_run_writes_every_output() {

@@ -6,9 +6,10 @@ mod common;
 
 use std::path::PathBuf;
 
-use common::{builtin_error, temp_dir as out_dir};
+use common::{builtin_case, builtin_error, temp_dir as out_dir};
 use serde_json::Value;
-use shockbed::case::{self, CaseError, Source, builtin};
+use shockbed::case::{self, Case, CaseError, Source, builtin};
+use shockbed::drivers::{RunContext, run_case};
 
 /// Runs a built-in case on one thread: its output folder and summary.
 fn run_builtin(name: &str, overrides: &[&str], tag: &str) -> (PathBuf, Value) {
@@ -305,8 +306,10 @@ fn exit_code_two_on_bad_input_and_unreachable_packing() {
 }
 
 /// A collision driven far too hard (5 km/s: the overlap passes half a diameter within a
-/// few steps) stops with when, where and why, exit code 1, and keeps the output written
-/// before (the t = 0 rows), with no non-finite number in it.
+/// few steps) is refused at validation, naming the stiffness (exit code 2, nothing
+/// written); run anyway through the library, past validation, it stops with when, where
+/// and why (exit code 1), and keeps the output written before (the t = 0 rows), with no
+/// non-finite number in it.
 #[test]
 fn an_unstable_run_stops_and_keeps_the_last_good_output() {
     let dir = out_dir("unstable");
@@ -324,10 +327,28 @@ fn an_unstable_run_stops_and_keeps_the_last_good_output() {
         .output()
         .expect("runs");
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
     assert!(
-        stderr.contains("unstable at t =") && stderr.contains("near x = ("),
+        stderr.contains("contact.k_n") && stderr.contains("too soft"),
         "{stderr}"
+    );
+    assert!(!dir.join("parcels.csv").exists(), "refused before writing");
+
+    let Case::Dem(mut case) = builtin_case("validation/dem-binary-collision", &[]) else {
+        panic!("a dem case");
+    };
+    case.initial.speed = 5000.0;
+    let ctx = RunContext {
+        out_dir: dir.clone(),
+        quiet: true,
+        threads: Some(1),
+    };
+    let error = run_case(&Case::Dem(case), &ctx).expect_err("unstable");
+    let message = error.to_string();
+    assert_eq!(error.exit_code(), 1, "{message}");
+    assert!(
+        message.contains("unstable at t =") && message.contains("near x = ("),
+        "{message}"
     );
     let rows = parcel_rows(&dir);
     assert_eq!(rows.len(), 3);

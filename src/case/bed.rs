@@ -424,7 +424,7 @@ impl<M: ColumnModel + NumericsModel> Bed<'_, M> {
         let reduced_mass = 0.5 * self.parcels.model().mass(c.d_min, c.rho_p);
         let k_n = self.contact.k_n;
         let overlap = speed * (reduced_mass / k_n).sqrt() / c.d_min;
-        if !(overlap > IMPACT_OVERLAP_MAX) {
+        if overlap <= IMPACT_OVERLAP_MAX {
             return Ok(());
         }
         let needed = reduced_mass * (speed / (IMPACT_OVERLAP_MAX * c.d_min)).powi(2);

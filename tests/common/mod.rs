@@ -55,6 +55,19 @@ pub fn run_builtin(name: &str, overrides: &[&str], tag: &str, threads: usize) ->
     )
 }
 
+/// The binary run with `args` to its end.
+pub fn shockbed(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_shockbed"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+/// What a finished command wrote on stderr.
+pub fn stderr(o: &std::process::Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
 /// `shockbed run --case CASE --quiet --out OUT --set S ...`, ready to run or spawn.
 pub fn run_command(case: &str, out: &std::path::Path, set: &[&str]) -> std::process::Command {
     let mut command = std::process::Command::new(env!("CARGO_BIN_EXE_shockbed"));
