@@ -128,7 +128,7 @@ pub fn member_folder(seed: u64) -> String {
 pub fn run(case: &Case, realizations: usize, ctx: &RunContext) -> Result<EnsembleSummary> {
     let seeds = seeds(case, realizations)?;
     let dir = &ctx.out_dir;
-    output::create_dir(dir)?;
+    output::create_output_dir(dir)?;
     output::write_file(&dir.join("case.toml"), &case.to_toml())?;
     // the manifest first, so that an interrupted ensemble's folder is known as one
     let started = collect(case, &seeds, &member_numbers(&seeds, dir)?);

@@ -242,7 +242,7 @@ fn prepare(plan: &Plan, dir: &Path, members: &[CampaignMember]) -> Result<()> {
             .into());
         }
     }
-    output::create_dir(dir)?;
+    output::create_output_dir(dir)?;
     for (row, case, _) in plan.row_cases()? {
         output::create_dir(&dir.join(&row))?;
         output::write_file_atomic(&dir.join(&row).join("case.toml"), case.to_toml().as_bytes())?;
