@@ -15,6 +15,7 @@ pub mod drivers;
 pub mod error;
 pub mod gas;
 pub mod infiltration;
+pub mod numerics;
 pub mod output;
 pub mod parcels;
 pub mod theory;

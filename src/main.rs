@@ -310,7 +310,10 @@ fn execute(command: Command) -> Result<(), Error> {
             out,
             campaign,
             options,
-        } => sweep_command(model.as_deref(), &over, out, campaign, &options),
+        } => match model.as_deref() {
+            Some("infiltration") => sweep_command(&over, out, campaign, &options),
+            model => campaign_command(model, &over, out, campaign, &options),
+        },
     }
 }
 
@@ -435,17 +438,14 @@ fn run(
     Ok(())
 }
 
-/// `shockbed sweep`: a model over a set of cases, with a line per case.
+/// `shockbed sweep --model infiltration`: the model over a set of cases, with a line per
+/// case.
 fn sweep_command(
-    model: Option<&str>,
     over: &str,
     out: Option<PathBuf>,
     campaign: CampaignArgs,
     options: &RunOptions,
 ) -> Result<(), Error> {
-    if model != Some("infiltration") {
-        return campaign_command(model, over, out, campaign, options);
-    }
     let cmp_pic_only = [
         ("--realizations", campaign.realizations.is_some()),
         ("--size", campaign.size.is_some()),

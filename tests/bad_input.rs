@@ -10,7 +10,7 @@ use std::path::Path;
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-use common::{builtin_case, builtin_error, shockbed, stderr, temp_dir};
+use common::{builtin_case, builtin_error, run_with, shockbed, stderr, temp_dir};
 use shockbed::case::size::{self, Limit};
 
 /// The files under `dir`, relative to it.
@@ -58,16 +58,7 @@ fn a_length_typo_is_refused_at_once_with_the_estimate() {
 #[test]
 fn max_memory_sets_the_limit_and_names_the_grid_key() {
     let out = temp_dir("max-memory");
-    let o = shockbed(&[
-        "run",
-        "--case",
-        "validation/sod",
-        "--max-memory",
-        "1MiB",
-        "--quiet",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let o = run_with("validation/sod", &out, &["--max-memory", "1MiB"]);
     let message = stderr(&o);
     assert_eq!(o.status.code(), Some(2), "{message}");
     assert!(message.contains("grid.cells = [400]"), "{message}");

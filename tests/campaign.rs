@@ -9,6 +9,7 @@ mod common;
 use std::collections::BTreeMap;
 use std::path::Path;
 
+use common::shockbed;
 use serde_json::{Value, json};
 use shockbed::drivers::RunContext;
 use shockbed::drivers::campaign::{self, Plan, Size};
@@ -52,13 +53,6 @@ fn campaign_args(out: &Path) -> Vec<String> {
     args.push(out.to_str().unwrap().to_string());
     args.extend(tiny_set());
     args
-}
-
-fn shockbed<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> std::process::Output {
-    std::process::Command::new(env!("CARGO_BIN_EXE_shockbed"))
-        .args(args)
-        .output()
-        .expect("run shockbed")
 }
 
 fn succeeds<S: AsRef<std::ffi::OsStr>>(args: &[S]) {

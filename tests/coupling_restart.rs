@@ -13,6 +13,10 @@ const BIN: &str = env!("CARGO_BIN_EXE_shockbed");
 
 use common::TINY_TUBE as TINY;
 
+/// The case every run here starts from, shrunk by [`TINY`].
+const QUICK: &str = "cmp-pic/C-1.56-0.5-quick";
+use common::shockbed;
+
 /// A fresh output folder, unique to the test.
 fn scratch(test: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!(
@@ -41,12 +45,8 @@ fn tiny_args(out: &Path, extra: &[&str]) -> Vec<String> {
         .chain(["output.parcels=false"])
         .chain(extra.iter().copied())
         .collect();
-    let words = ["run", "--case", "cmp-pic/C-1.56-0.5-quick", "--quiet"];
+    let words = ["run", "--case", QUICK, "--quiet"];
     args(&words, out, &sets)
-}
-
-fn shockbed(args: &[String]) -> Output {
-    Command::new(BIN).args(args).output().expect("run shockbed")
 }
 
 fn restart(from: &Path, out: &Path, sets: &[&str]) -> Output {
@@ -241,13 +241,7 @@ fn every_run_leaves_a_checkpoint_and_another_case_is_refused() {
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
     // --restart with a case as well: refused by the argument parser
     let from = a.display().to_string();
-    let words = [
-        "run",
-        "--case",
-        "cmp-pic/C-1.56-0.5-quick",
-        "--restart",
-        &from,
-    ];
+    let words = ["run", "--case", QUICK, "--restart", &from];
     let o = shockbed(&args(&words, &c, &[]));
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     let _ = std::fs::remove_dir_all(&dir);

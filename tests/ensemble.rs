@@ -8,7 +8,7 @@ mod common;
 
 use std::path::Path;
 
-use common::{run_command, temp_dir};
+use common::{run_command, shockbed, temp_dir};
 use serde_json::Value;
 
 /// The tiny shock tube, to t = 2e-4 s with an output at 1e-4 s.
@@ -24,13 +24,6 @@ fn run(out: &Path, extra: &[&str]) {
     let mut command = run_command("cmp-pic/C-1.56-0.5-quick", out, &set);
     let o = command.output().expect("run shockbed");
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-}
-
-fn shockbed(args: &[&str]) -> std::process::Output {
-    std::process::Command::new(env!("CARGO_BIN_EXE_shockbed"))
-        .args(args)
-        .output()
-        .expect("run shockbed")
 }
 
 fn json(path: &Path) -> Value {
@@ -122,15 +115,7 @@ fn a_run_continued_in_place_writes_what_an_uninterrupted_one_writes() {
 #[test]
 fn a_model_without_packings_has_no_ensemble() {
     let out = temp_dir("no-ensemble");
-    let o = shockbed(&[
-        "run",
-        "--case",
-        "validation/sod",
-        "--realizations",
-        "2",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let o = common::run_with("validation/sod", &out, &["--realizations", "2"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--realizations 2"));
 }

@@ -75,15 +75,7 @@ impl GasProperties {
             return Ok(());
         }
         // T_r grows with the Mach number: bisect for the largest one allowed
-        let (mut lo, mut hi) = (1.0, mach.min(1e3));
-        for _ in 0..100 {
-            let mid = 0.5 * (lo + hi);
-            if reflected(mid) > T_MAX {
-                hi = mid;
-            } else {
-                lo = mid;
-            }
-        }
+        let (lo, _) = crate::numerics::bisect(1.0, mach.min(1e3), 100, |m| reflected(m) > T_MAX);
         Err(Invalid::new(
             key,
             num(mach),

@@ -46,18 +46,13 @@ impl ContactLaw {
                 ..Self::new(stiffness, restitution)
             };
         }
-        let (mut lo, mut hi) = (0.0, 1.0);
+        let mut hi = 1.0;
         while clipped_restitution(hi) > restitution {
             hi *= 2.0;
         }
-        for _ in 0..60 {
-            let mid = 0.5 * (lo + hi);
-            if clipped_restitution(mid) > restitution {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
+        // the rebound falls as the damping grows
+        let (lo, hi) =
+            crate::numerics::bisect(0.0, hi, 60, |c| clipped_restitution(c) <= restitution);
         Self {
             damping_factor: 0.5 * (lo + hi),
             force_floor: 0.0,

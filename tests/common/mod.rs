@@ -55,8 +55,16 @@ pub fn run_builtin(name: &str, overrides: &[&str], tag: &str, threads: usize) ->
     )
 }
 
+/// `shockbed run --case CASE --quiet --out OUT FLAGS…` run to its end.
+pub fn run_with(case: &str, out: &std::path::Path, flags: &[&str]) -> std::process::Output {
+    run_command(case, out, &[])
+        .args(flags)
+        .output()
+        .expect("the binary runs")
+}
+
 /// The binary run with `args` to its end.
-pub fn shockbed(args: &[&str]) -> std::process::Output {
+pub fn shockbed<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> std::process::Output {
     std::process::Command::new(env!("CARGO_BIN_EXE_shockbed"))
         .args(args)
         .output()
