@@ -10,7 +10,7 @@ use std::path::Path;
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-use common::{builtin_case, builtin_error, run_with, shockbed, stderr, temp_dir};
+use common::{builtin_case, builtin_error, run_command, run_with, shockbed, stderr, temp_dir};
 use shockbed::case::size::{self, Limit};
 
 /// The files under `dir`, relative to it.
@@ -330,5 +330,45 @@ fn every_long_phase_reports_progress_unless_quiet() {
     let o = run(quiet.to_str().unwrap(), true);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stderr(&o).is_empty(), "{}", stderr(&o));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A disk that fills during a run, simulated by `history.csv` pointing at /dev/full (every
+/// write fails with ENOSPC): the run fails (exit 1) naming the file and the reason, and the
+/// checkpoint it wrote (atomically, beside) is intact: a run restarts from it.
+#[cfg(target_os = "linux")]
+#[test]
+fn a_full_disk_fails_the_run_and_keeps_the_checkpoint() {
+    let dir = temp_dir("full-disk");
+    let (full, again) = (dir.join("full"), dir.join("again"));
+    std::fs::create_dir_all(&full).unwrap();
+    std::os::unix::fs::symlink("/dev/full", full.join("history.csv")).unwrap();
+    let mut sets = common::TINY_TUBE.to_vec();
+    sets.extend([
+        "time.t_end=1e-4",
+        "output.times=[5e-5]",
+        "output.checkpoint_interval=2e-5",
+        "output.parcels=false",
+    ]);
+    let o = run_command("cmp-pic/C-1.56-0.5-quick", &full, &sets)
+        .output()
+        .unwrap();
+    let message = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{message}");
+    assert!(
+        message.contains("history.csv") && message.contains("No space left"),
+        "{message}"
+    );
+    assert!(!message.contains("panicked"), "{message}");
+    let from = full.to_str().unwrap();
+    let o = shockbed(&[
+        "run",
+        "--restart",
+        from,
+        "--quiet",
+        "--out",
+        again.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -375,3 +375,26 @@ fn docs_summary_lists_every_column_of_table1_csv() {
         .collect();
     assert_eq!(documented, columns);
 }
+
+/// A campaign into a folder that holds another run's results is refused (exit 2) before
+/// anything is written there; the other run's files stay as they were.
+#[test]
+fn a_campaign_never_writes_into_another_runs_folder() {
+    let out = common::temp_dir("campaign-foreign");
+    let o = common::run_with("validation/sod", &out, &[]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let summary = read(&out.join("summary.json"));
+    let dir = out.to_str().unwrap();
+    let args = [
+        "sweep",
+        "--model",
+        "cmp-pic",
+        "--realizations",
+        "2",
+        "--out",
+        dir,
+    ];
+    refused(&args, "holds another run's results (summary.json");
+    assert_eq!(read(&out.join("summary.json")), summary);
+    assert!(!out.join("campaign.json").exists());
+}
