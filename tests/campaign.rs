@@ -68,8 +68,8 @@ fn refused<S: AsRef<std::ffi::OsStr>>(args: &[S], needle: &str) {
     assert!(stderr.contains(needle), "{stderr}");
 }
 
-/// `shockbed sweep --model cmp-pic --realizations 2 --out DIR`.
-fn campaign_args(dir: &str) -> [&str; 7] {
+/// `shockbed sweep --model cmp-pic --realizations 2 --out DIR`, before any row or size.
+fn bare_campaign_args(dir: &str) -> [&str; 7] {
     [
         "sweep",
         "--model",
@@ -205,7 +205,7 @@ fn every_member_alone_then_collect_gives_the_sweeps_aggregates() {
 fn bad_campaign_arguments_are_refused_with_the_flag_and_value() {
     let out = common::temp_dir("campaign-bad");
     let dir = out.to_str().unwrap();
-    let base = campaign_args(dir);
+    let base = bare_campaign_args(dir);
     let with = |extra: &[&str]| -> Vec<String> {
         base.iter().chain(extra).map(|s| s.to_string()).collect()
     };
@@ -390,7 +390,7 @@ fn a_campaign_never_writes_into_another_runs_folder() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let summary = read(&out.join("summary.json"));
     let dir = out.to_str().unwrap();
-    let args = campaign_args(dir);
+    let args = bare_campaign_args(dir);
     refused(&args, "holds another run's results (summary.json");
     assert_eq!(read(&out.join("summary.json")), summary);
     assert!(!out.join("campaign.json").exists());
