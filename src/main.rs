@@ -525,15 +525,9 @@ fn campaign_command(
         (None, None) => unreachable!("clap requires --model without --restart or --collect"),
     };
     // a campaign continues in its own folder; another run's results there are refused
-    let found = folder::markers(&out);
-    if !found.is_empty() && !out.join(campaign::MANIFEST).is_file() {
-        return Err(CaseError::Argument(format!(
-            "--out {}: the folder holds another run's results ({}); a campaign needs a folder \
-             of its own: choose a new one with --out",
-            out.display(),
-            found.join(", ")
-        ))
-        .into());
+    if !out.join(campaign::MANIFEST).is_file() {
+        let how = "a campaign needs a folder of its own: choose a new one with --out";
+        folder::refuse_other_run(&out, &folder::markers(&out), how)?;
     }
     let ctx = RunContext {
         out_dir: out.clone(),

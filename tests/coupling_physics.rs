@@ -363,7 +363,7 @@ fn shock_through_a_frozen_bed_in_2d_equals_the_1d_gas_solver() {
 /// never by one member. The 0.1 m column is too short for a steady front (w_CF keeps
 /// growing), so the jump conditions are bounds here; docs/validation.md has the full-size
 /// ensembles. Measured (5 members, seeds 1-5): the momentum check −12 ± 5 % (mean ±
-/// standard error), the kinematics check +19 ± 3 %, which is φ_comp wrong by only 1.1 %: in
+/// standard error), the kinematics check +19 ± 3 %, which is φ_comp wrong by only 1.4 %: in
 /// 2D the discs compact from 0.77 to 0.83, and 1 − φ0/φ_comp multiplies an error of φ_comp
 /// by φ0/(φ_comp − φ0) ≈ 15.
 #[test]

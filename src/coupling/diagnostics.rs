@@ -5,6 +5,7 @@
 use super::erf_fit::{self, ErfFit};
 use super::stepper::CoupledSimulation;
 use crate::gas::profile::Profile as GasProfile;
+use crate::numerics::Statistics;
 
 /// Span-averaged fields along x at the gas cell centres: the gas solver's profile and the
 /// parcels'.
@@ -301,33 +302,6 @@ pub struct Record {
     pub front: Front,
 }
 
-/// The mean of a diagnostic over the steady window and its sample standard deviation
-/// there (NaN with fewer than two finite values).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct WindowStat {
-    /// Mean over the window's records where the value is finite.
-    pub mean: f64,
-    /// Sample standard deviation over the same records.
-    pub std: f64,
-}
-
-impl WindowStat {
-    fn of(values: impl Iterator<Item = f64>) -> WindowStat {
-        let values: Vec<f64> = values.filter(|v| v.is_finite()).collect();
-        let n = values.len() as f64;
-        let mean = values.iter().sum::<f64>() / n;
-        let var = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0);
-        WindowStat {
-            mean: if values.is_empty() { f64::NAN } else { mean },
-            std: if values.len() > 1 {
-                var.sqrt()
-            } else {
-                f64::NAN
-            },
-        }
-    }
-}
-
 /// How much the front's speed may differ between the first and last thirds of the steady window,
 /// relative to the window's speed.
 pub const STEADY_SPEED_TOLERANCE: f64 = 0.05;
@@ -349,23 +323,23 @@ pub struct Steady {
     /// Standard error of that slope from the scatter of x_CF about the line (m/s).
     pub v_cf_stderr: f64,
     /// u_comp (m/s).
-    pub u_comp: WindowStat,
+    pub u_comp: Statistics,
     /// w_CF of the u_p fit (m).
-    pub w_cf: WindowStat,
+    pub w_cf: Statistics,
     /// w_CF from the level crossings (m).
-    pub w_cf_crossings: WindowStat,
+    pub w_cf_crossings: Statistics,
     /// 5-95 % width of the φ fit (m).
-    pub w_cf_phi: WindowStat,
+    pub w_cf_phi: Statistics,
     /// φ_comp, run's geometry.
-    pub phi_comp: WindowStat,
+    pub phi_comp: Statistics,
     /// θ at the CF tail.
-    pub theta_plateau: WindowStat,
+    pub theta_plateau: Statistics,
     /// P_upstream (Pa).
-    pub p_upstream: WindowStat,
+    pub p_upstream: Statistics,
     /// The velocity spike (see [`Front::velocity_spike`]).
-    pub velocity_spike: WindowStat,
+    pub velocity_spike: Statistics,
     /// The temperature spike (see [`Front::temperature_spike`]).
-    pub temperature_spike: WindowStat,
+    pub temperature_spike: Statistics,
 }
 
 /// Least-squares line through (t, x): its slope and the slope's standard error.
@@ -422,7 +396,9 @@ impl Steady {
         });
         let start = settled_at.unwrap_or(valid.len() / 2);
         let window = &valid[start..];
-        let stat = |f: fn(&Front) -> f64| WindowStat::of(window.iter().map(|r| f(&r.front)));
+        let stat = |f: fn(&Front) -> f64| {
+            Statistics::of(&window.iter().map(|r| f(&r.front)).collect::<Vec<_>>())
+        };
         let (v_cf, v_cf_stderr) = line_slope(&centre(window));
         Some(Steady {
             t_steady: settled_at.map_or(f64::NAN, |i| valid[i].t),

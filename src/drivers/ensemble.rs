@@ -29,54 +29,7 @@ use super::{RunContext, restart_case, run_case};
 /// ensemble's for `--restart`.
 pub const MANIFEST: &str = "ensemble.json";
 
-/// Statistics of one number over the members that have it finite.
-#[derive(Clone, Debug, Default, PartialEq, Serialize)]
-pub struct Statistics {
-    /// Members with a finite value.
-    pub n: usize,
-    /// Their mean.
-    pub mean: f64,
-    /// Sample standard deviation (n − 1 in the denominator); null for n < 2.
-    pub std: f64,
-    /// Standard error of the mean, std/√n; null for n < 2.
-    pub stderr: f64,
-    /// Smallest value.
-    pub min: f64,
-    /// Largest value.
-    pub max: f64,
-}
-
-impl Statistics {
-    /// The statistics of the finite values among `values`.
-    pub fn of(values: &[f64]) -> Statistics {
-        let finite: Vec<f64> = values.iter().copied().filter(|v| v.is_finite()).collect();
-        let n = finite.len();
-        if n == 0 {
-            return Statistics {
-                n,
-                mean: f64::NAN,
-                std: f64::NAN,
-                stderr: f64::NAN,
-                min: f64::NAN,
-                max: f64::NAN,
-            };
-        }
-        let mean = finite.iter().sum::<f64>() / n as f64;
-        let std = if n > 1 {
-            (finite.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt()
-        } else {
-            f64::NAN
-        };
-        Statistics {
-            n,
-            mean,
-            std,
-            stderr: std / (n as f64).sqrt(),
-            min: finite.iter().copied().fold(f64::INFINITY, f64::min),
-            max: finite.iter().copied().fold(f64::NEG_INFINITY, f64::max),
-        }
-    }
-}
+pub use crate::numerics::Statistics;
 
 /// `ensemble.json`.
 #[derive(Clone, Debug, Serialize)]

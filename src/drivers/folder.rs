@@ -67,16 +67,28 @@ pub fn claim(dir: &Path, claim: Claim) -> Result<()> {
     let found = markers(dir);
     match claim {
         Claim::Continue => Ok(()),
-        Claim::Fresh if found.is_empty() => Ok(()),
-        Claim::Fresh => Err(CaseError::Argument(format!(
-            "--out {}: the folder holds another run's results ({}); run with --overwrite to \
-             replace them (its outputs are removed first), or choose a new folder with --out",
-            dir.display(),
-            found.join(", ")
-        ))
-        .into()),
+        Claim::Fresh => refuse_other_run(
+            dir,
+            &found,
+            "run with --overwrite to replace them (its outputs are removed first), or choose a \
+             new folder with --out",
+        ),
         Claim::Overwrite => remove_run(dir),
     }
+}
+
+/// Refuses (exit code 2) a folder that holds the markers `found` of another run, saying
+/// how to proceed; Ok when `found` is empty.
+pub fn refuse_other_run(dir: &Path, found: &[&str], how: &str) -> Result<()> {
+    if found.is_empty() {
+        return Ok(());
+    }
+    Err(CaseError::Argument(format!(
+        "--out {}: the folder holds another run's results ({}); {how}",
+        dir.display(),
+        found.join(", ")
+    ))
+    .into())
 }
 
 /// Removes every file and folder a run writes from `dir` (others are left alone).
