@@ -363,7 +363,9 @@ fn shock_through_a_frozen_bed_in_2d_equals_the_1d_gas_solver() {
 /// never by one member. The 0.1 m column is too short for a steady front (w_CF keeps
 /// growing), so the jump conditions are bounds here; docs/validation.md has the full-size
 /// ensembles. Measured (5 members, seeds 1-5): the momentum check −12 ± 5 % (mean ±
-/// standard error), the kinematics check +19 ± 3 %, which is φ_comp wrong by only 1.4 %: in
+/// standard error), all of it in the jump part (u_comp V_CF against the parcels' momentum
+/// rate, −12 ± 5 %) while the drive part (that rate against the pressure difference) is
+/// +0.06 ± 0.01 %; the kinematics check +19 ± 3 %, which is φ_comp wrong by only 1.4 %: in
 /// 2D the discs compact from 0.77 to 0.83, and 1 − φ0/φ_comp multiplies an error of φ_comp
 /// by φ0/(φ_comp − φ0) ≈ 15.
 #[test]
@@ -397,6 +399,18 @@ fn quick_shock_tube_ensemble_meets_the_jump_conditions() {
     assert!(
         mean.abs() < 0.1 + 3.0 * stderr,
         "momentum check {mean} ± {stderr}"
+    );
+    // Newton's second law for the bed: the parcels' momentum grows at the rate the pressure
+    // difference across the bed drives, (P_upstream − P0) per unit area, within 1 % plus 2
+    // standard errors (the gas in the pores holds almost no momentum); what the momentum
+    // check misses is in its jump part, u_comp V_CF against that rate
+    let (drive, drive_stderr) = (
+        stat("check_momentum_drive.rel_error", "mean"),
+        stat("check_momentum_drive.rel_error", "stderr"),
+    );
+    assert!(
+        drive.abs() < 0.01 + 2.0 * drive_stderr,
+        "momentum drive {drive} ± {drive_stderr}"
     );
     // mass: the compacted fraction that u_comp/V_CF implies, φ0/(1 − u/V), is the one
     // measured behind the front, within 2 %

@@ -300,6 +300,8 @@ pub struct Record {
     pub t: f64,
     /// The front then.
     pub front: Front,
+    /// The parcels' momentum along the column then, Σ m u_x (N s, in the run's units).
+    pub parcel_momentum: f64,
 }
 
 /// How much the front's speed may differ between the first and last thirds of the steady window,
@@ -322,6 +324,9 @@ pub struct Steady {
     pub v_cf: f64,
     /// Standard error of that slope from the scatter of x_CF about the line (m/s).
     pub v_cf_stderr: f64,
+    /// Least-squares slope of the parcels' momentum over the window: the force the
+    /// parcels gain momentum by (N, in the run's units).
+    pub parcel_momentum_rate: f64,
     /// u_comp (m/s).
     pub u_comp: Statistics,
     /// w_CF of the u_p fit (m).
@@ -400,12 +405,14 @@ impl Steady {
             Statistics::of(&window.iter().map(|r| f(&r.front)).collect::<Vec<_>>())
         };
         let (v_cf, v_cf_stderr) = line_slope(&centre(window));
+        let momentum: Vec<(f64, f64)> = window.iter().map(|r| (r.t, r.parcel_momentum)).collect();
         Some(Steady {
             t_steady: settled_at.map_or(f64::NAN, |i| valid[i].t),
             settled: settled_at.is_some(),
             records: window.len(),
             v_cf,
             v_cf_stderr,
+            parcel_momentum_rate: line_slope(&momentum).0,
             u_comp: stat(|f| f.u_comp),
             w_cf: stat(|f| f.w_cf),
             w_cf_crossings: stat(|f| f.w_cf_crossings),
@@ -506,11 +513,11 @@ mod tests {
         );
     }
 
-    /// A front that accelerates until t1, then moves at V: the window starts near t1 and
-    /// its slope is V.
+    /// A front that accelerates until t1, then moves at V: the window starts near t1, its
+    /// slope is V, and the parcels' momentum rate is the force they gain it by.
     #[test]
     fn the_steady_window_starts_when_the_speed_is_constant() {
-        let (v, t1, acceleration) = (60.0, 2e-3, 1e4);
+        let (v, t1, acceleration, force) = (60.0, 2e-3, 1e4, 3.0);
         let records: Vec<Record> = (0..80)
             .map(|k| {
                 let t = 1e-4 * k as f64;
@@ -527,7 +534,13 @@ mod tests {
                     u_comp: 9.0 + if k % 2 == 0 { 0.1 } else { -0.1 },
                     ..Front::NONE
                 };
-                Record { t, front }
+                // the parcels gain momentum at a constant force, with alternating noise
+                let parcel_momentum = 0.2 + force * t + if k % 2 == 0 { 1e-6 } else { -1e-6 };
+                Record {
+                    t,
+                    front,
+                    parcel_momentum,
+                }
             })
             .collect();
         let s = Steady::of(&records, 1.0).unwrap();
@@ -544,6 +557,10 @@ mod tests {
         );
         assert!((s.u_comp.mean - 9.0).abs() < 0.01, "{s:?}");
         assert!((s.u_comp.std - 0.1).abs() < 0.01, "{s:?}");
+        assert!(
+            (s.parcel_momentum_rate - force).abs() < 1e-3 * force,
+            "{s:?}"
+        );
         // records whose head has passed the wall are left out
         let cut = Steady::of(&records, 0.03 + v * 6e-3).unwrap();
         assert!(cut.records < s.records, "{cut:?}");
@@ -556,6 +573,7 @@ mod tests {
                     x_cf: 0.03 + acceleration * r.t * r.t,
                     ..r.front
                 },
+                ..*r
             })
             .collect();
         assert!(!Steady::of(&accelerating, 1.0).unwrap().settled);

@@ -365,6 +365,17 @@ pub struct CmpPicSteady {
     pub check_kinematics: Check,
     /// Momentum: u_comp V_CF against (P_upstream − P0) / (ρ_p φ0_eff) (m²/s²).
     pub check_momentum: Check,
+    /// The parcels' momentum gain over the steady window, per unit of their mass per
+    /// length: L dΣm u_x/dt / Σ m, the force per cross-section that accelerates them over
+    /// ρ_p φ0_eff (m²/s²).
+    pub parcel_force: f64,
+    /// The jump's part of check_momentum: u_comp V_CF against parcel_force (m²/s²), the
+    /// share of the parcels' momentum gain that the front's jump accounts for.
+    pub check_momentum_jump: Check,
+    /// The drive's part of check_momentum: parcel_force against (P_upstream − P0) / (ρ_p
+    /// φ0_eff) (m²/s²), the share of the driving pressure that reaches the parcels.
+    /// (1 + jump.rel_error)(1 + drive.rel_error) = 1 + check_momentum.rel_error.
+    pub check_momentum_drive: Check,
 }
 
 /// The theory's front for a given pressure and pair of solid fractions.

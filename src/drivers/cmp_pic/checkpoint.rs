@@ -31,8 +31,8 @@ pub const FILE: &str = "checkpoint.bin";
 
 /// Format version of the payload: bump it whenever a saved state type changes (version 1
 /// was the hand-written encoding; 3 added the momentum account and the gas's momentum
-/// outflow).
-const VERSION: u32 = 4;
+/// outflow; 5 the parcels' momentum in the history records and their mass in the bed).
+const VERSION: u32 = 5;
 
 /// Measured quantities of the initial bed (fixed at t = 0, kept across restarts).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -45,6 +45,8 @@ pub struct Bed {
     pub phi0_eff: f64,
     /// Mean parcel diameter (m).
     pub mean_diameter: f64,
+    /// The parcels' total mass Σ m (kg), in the units of their momentum.
+    pub mass: f64,
 }
 
 /// The cmp-pic driver's loop state at a gas-step boundary.
@@ -174,7 +176,7 @@ mod tests {
     use crate::parcels::{ContactLaw, Domain, Parcels, Simulation};
 
     /// [`VERSION`] and the FNV-1a of the payload of [`tiny_payload`] in that version.
-    const LAYOUT: (u32, u64) = (4, 0xcb98_62d1_62b1_2b1b);
+    const LAYOUT: (u32, u64) = (5, 0xb3b6_bd9c_9dc2_fdb3);
 
     /// A payload with every saved type in it, each field a different value.
     fn tiny_payload() -> (CoupledState<2>, DriverState) {
@@ -240,7 +242,11 @@ mod tests {
         let state = DriverState {
             next_record: 2e-5,
             snapshots: 3,
-            records: vec![Record { t: 1e-5, front }],
+            records: vec![Record {
+                t: 1e-5,
+                front,
+                parcel_momentum: 2.5e-4,
+            }],
             initial_energy: 12.0,
             initial_parcel_energy: 13.0,
             bed: Bed {
@@ -248,6 +254,7 @@ mod tests {
                 phi0_3d: 0.4,
                 phi0_eff: 0.45,
                 mean_diameter: 3.75e-4,
+                mass: 1.5e-3,
             },
             settle_residual: 1e-7,
         };

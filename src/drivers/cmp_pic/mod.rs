@@ -126,6 +126,7 @@ fn bed<const D: usize>(case: &CmpPicCase, sim: &CoupledSimulation<D>) -> Bed {
         phi0_3d: case.column.phi_3d(phi0),
         phi0_eff: solid_3d / column_measure,
         mean_diameter: p.diameter.iter().sum::<f64>() / p.len().max(1) as f64,
+        mass: p.mass.iter().sum(),
     }
 }
 
@@ -266,7 +267,11 @@ impl Context<'_> {
             fronts.row(&row)?;
             out.front_rows.push(row);
         }
-        out.records.push(Record { t, front });
+        out.records.push(Record {
+            t,
+            front,
+            parcel_momentum: parcels,
+        });
         out.probe_pressures.push(probes);
         Ok(front)
     }
