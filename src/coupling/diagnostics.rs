@@ -142,6 +142,8 @@ pub struct Front {
     pub phi_comp: f64,
     /// θ at CF_tail.
     pub theta_plateau: f64,
+    /// The gas temperature at CF_tail (K): how much the gas that crossed the front heated.
+    pub temperature_tail: f64,
     /// (max u_f over [tail, head] − u_f,tail)/u_f,tail (Fig. 14).
     pub velocity_spike: f64,
     /// (max T over [tail, head] − T_tail)/T_r (Fig. 16).
@@ -163,6 +165,7 @@ impl Front {
         w_cf_phi: f64::NAN,
         phi_comp: f64::NAN,
         theta_plateau: f64::NAN,
+        temperature_tail: f64::NAN,
         velocity_spike: f64::NAN,
         temperature_spike: f64::NAN,
     };
@@ -244,6 +247,7 @@ impl Front {
         };
         let u_peak = in_front(&profile.gas.u).max(u_tail);
         let t_peak = in_front(&profile.gas.temperature).max(t_tail);
+        front.temperature_tail = t_tail;
         front.velocity_spike = (u_peak - u_tail) / u_tail;
         front.temperature_spike = (t_peak - t_tail) / s.t_r;
         front
@@ -339,6 +343,8 @@ pub struct Steady {
     pub phi_comp: Statistics,
     /// θ at the CF tail.
     pub theta_plateau: Statistics,
+    /// T at the CF tail (K).
+    pub temperature_tail: Statistics,
     /// P_upstream (Pa).
     pub p_upstream: Statistics,
     /// The velocity spike (see [`Front::velocity_spike`]).
@@ -419,6 +425,7 @@ impl Steady {
             w_cf_phi: stat(|f| f.w_cf_phi),
             phi_comp: stat(|f| f.phi_comp),
             theta_plateau: stat(|f| f.theta_plateau),
+            temperature_tail: stat(|f| f.temperature_tail),
             p_upstream: stat(|f| f.p_upstream),
             velocity_spike: stat(|f| f.velocity_spike),
             temperature_spike: stat(|f| f.temperature_spike),
@@ -465,7 +472,8 @@ mod tests {
                 rho: vec![1.2; n],
                 u: vec![50.0; n],
                 p: vec![2e5; n],
-                temperature: vec![300.0; n],
+                // a linear ramp, so that a value at a point shows where it was taken
+                temperature: x.iter().map(|x| 300.0 + 1e3 * x).collect(),
                 eps: vec![0.5; n],
                 x,
             },
@@ -491,6 +499,10 @@ mod tests {
         // width apart, agree with the fit to a few %
         assert!((f.w_cf_crossings - f.w_cf).abs() < 0.1 * f.w_cf, "{f:?}");
         assert!((f.theta_plateau - 0.5).abs() < 1e-12, "{f:?}");
+        assert!(
+            (f.temperature_tail - (300.0 + 1e3 * f.x_tail)).abs() < 1e-9,
+            "{f:?}"
+        );
     }
 
     /// A ripple of ±5 % of u_comp on the plug moves the fitted centre by a fraction of a

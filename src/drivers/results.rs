@@ -312,6 +312,13 @@ pub struct CmpPicSteady {
     pub theta_plateau: f64,
     /// Its standard deviation over the steady window (–).
     pub theta_plateau_std: f64,
+    /// The gas temperature at the front tail over T0 (–): the heating of the gas that
+    /// crossed the front (1 for an isothermal crossing).
+    #[serde(rename = "T_tail_over_T0")]
+    pub temperature_tail_over_t0: f64,
+    /// Its standard deviation over the steady window (–).
+    #[serde(rename = "T_tail_over_T0_std")]
+    pub temperature_tail_over_t0_std: f64,
     /// Span-averaged pressure just upstream of the bed's surface (Pa).
     #[serde(rename = "P_upstream_steady")]
     pub p_upstream_steady: f64,

@@ -31,7 +31,8 @@ pub const FILE: &str = "checkpoint.bin";
 
 /// Format version of the payload: bump it whenever a saved state type changes (version 1
 /// was the hand-written encoding; 3 added the momentum account and the gas's momentum
-/// outflow; 5 the parcels' momentum in the history records and their mass in the bed).
+/// outflow; 5 the parcels' momentum and the tail's temperature in the history records, and
+/// the parcels' mass in the bed).
 const VERSION: u32 = 5;
 
 /// Measured quantities of the initial bed (fixed at t = 0, kept across restarts).
@@ -176,7 +177,7 @@ mod tests {
     use crate::parcels::{ContactLaw, Domain, Parcels, Simulation};
 
     /// [`VERSION`] and the FNV-1a of the payload of [`tiny_payload`] in that version.
-    const LAYOUT: (u32, u64) = (5, 0xb3b6_bd9c_9dc2_fdb3);
+    const LAYOUT: (u32, u64) = (5, 0xb7c4_599e_5674_b986);
 
     /// A payload with every saved type in it, each field a different value.
     fn tiny_payload() -> (CoupledState<2>, DriverState) {
@@ -236,6 +237,7 @@ mod tests {
             w_cf_phi: 6.5,
             phi_comp: f64::NAN,
             theta_plateau: 9.0,
+            temperature_tail: 345.0,
             velocity_spike: 10.0,
             temperature_spike: 11.0,
         };

@@ -130,6 +130,8 @@ pub(super) fn steady(
         w_cf_over_d_parcel: w_cf / bed.mean_diameter,
         theta_plateau: get(|s| s.theta_plateau.mean),
         theta_plateau_std: get(|s| s.theta_plateau.std),
+        temperature_tail_over_t0: get(|s| s.temperature_tail.mean) / case.gas.t0,
+        temperature_tail_over_t0_std: get(|s| s.temperature_tail.std) / case.gas.t0,
         p_upstream_steady: p_upstream,
         p_upstream_steady_std: get(|s| s.p_upstream.std),
         velocity_spike: get(|s| s.velocity_spike.mean),
