@@ -387,15 +387,13 @@ fn quick_shock_tube_ensemble_meets_the_jump_conditions() {
     let ensemble: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("ensemble.json")).unwrap()).unwrap();
     let stat = |key: &str, what: &str| ensemble["statistics"][key][what].as_f64().unwrap();
+    let mean_and_stderr = |key: &str| (stat(key, "mean"), stat(key, "stderr"));
     // what every member promises, whatever its packing: its momentum budget closes
     let worst_budget = stat("momentum_budget.rel_error", "max");
     assert!(worst_budget < 1e-10, "momentum budget: {worst_budget}");
     // momentum: u_comp V_CF = (P_upstream − P0)/(ρ_p φ0,eff), within 10 % plus 3 standard
     // errors
-    let (mean, stderr) = (
-        stat("check_momentum.rel_error", "mean"),
-        stat("check_momentum.rel_error", "stderr"),
-    );
+    let (mean, stderr) = mean_and_stderr("check_momentum.rel_error");
     assert!(
         mean.abs() < 0.1 + 3.0 * stderr,
         "momentum check {mean} ± {stderr}"
@@ -404,10 +402,7 @@ fn quick_shock_tube_ensemble_meets_the_jump_conditions() {
     // difference across the bed drives, (P_upstream − P0) per unit area, within 1 % plus 2
     // standard errors (the gas in the pores holds almost no momentum); what the momentum
     // check misses is in its jump part, u_comp V_CF against that rate
-    let (drive, drive_stderr) = (
-        stat("check_momentum_drive.rel_error", "mean"),
-        stat("check_momentum_drive.rel_error", "stderr"),
-    );
+    let (drive, drive_stderr) = mean_and_stderr("check_momentum_drive.rel_error");
     assert!(
         drive.abs() < 0.01 + 2.0 * drive_stderr,
         "momentum drive {drive} ± {drive_stderr}"
