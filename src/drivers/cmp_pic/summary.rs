@@ -113,7 +113,9 @@ pub(super) fn steady(
     let t_steady = get(|s| s.t_steady);
     // the parcels' mass as φ0_eff ρ_p, with the run's own fractions in the kinematics
     let rho_p_own = rho_p * bed.phi0_eff / bed.phi0;
-    let drive = (p_upstream - p0) / (rho_p * bed.phi0_eff);
+    // what the pressure difference across the bed gives it, per unit of its mass per length,
+    // and what the parcels measurably gained
+    let pressure_force = (p_upstream - p0) / (rho_p * bed.phi0_eff);
     let parcel_force = get(|s| s.parcel_momentum_rate) * case.filled_length() / bed.mass;
     CmpPicSteady {
         u_comp,
@@ -159,10 +161,10 @@ pub(super) fn steady(
         predictions_measured: predictions(case, rho_p, p_upstream, bed.phi0_3d, phi_comp_3d),
         predictions_own_geometry: predictions(case, rho_p_own, p_upstream, bed.phi0, phi_comp),
         check_kinematics: Check::new(u_comp / v_cf, 1.0 - bed.phi0 / phi_comp),
-        check_momentum: Check::new(u_comp * v_cf, drive),
+        check_momentum: Check::new(u_comp * v_cf, pressure_force),
         parcel_force,
         check_momentum_jump: Check::new(u_comp * v_cf, parcel_force),
-        check_momentum_drive: Check::new(parcel_force, drive),
+        check_momentum_drive: Check::new(parcel_force, pressure_force),
     }
 }
 
