@@ -66,16 +66,45 @@ impl<const D: usize> Images<D> {
     }
 }
 
+/// How each parcel runs its pair loop. Both ways give the same bits; they differ in speed
+/// only. Where most listed neighbours touch (a compacted bed), every entry is evaluated
+/// and the non-touching ones are masked out: the contact test then costs no mispredicted
+/// branch, whose flush comes late (after the neighbour's position arrives) and stalls the
+/// square-root and division chains of the pairs before it. Where few touch (a loose bed),
+/// the branch skips the square root and division of the rest. A parcel's choice follows
+/// its number of contacts at the previous evaluation (kept through neighbour rebuilds).
+#[derive(Clone, Debug, Default)]
+pub(crate) struct PairLoops {
+    /// Contacts of each parcel at the last evaluation, in storage order (capped at 255).
+    contacts: Vec<u8>,
+}
+
+impl PairLoops {
+    /// Reorders as [`Parcels::permute`] reorders the parcels.
+    pub(crate) fn permute(&mut self, order: &[u32]) {
+        if self.contacts.len() == order.len() {
+            self.contacts = order.iter().map(|&k| self.contacts[k as usize]).collect();
+        }
+    }
+}
+
+/// A parcel runs masked when it had at least this fraction of its listed neighbours in
+/// contact at the previous evaluation. On the full-size 2D shock-tube case, from 1/2 the
+/// whole run took 0.81 of the branching loop's time; from 3/4 the plug gains less, and
+/// masking every parcel doubles the loose bed's cost (docs/performance.md).
+const MASKED_FROM: f64 = 0.5;
+
 /// Sets `parcels.acceleration` to Σ_j F_ij/m_i plus the wall forces plus `forcing` (one
 /// per chunk of [`CHUNK`] parcels, counted over `tau`), from positions and (half-step)
 /// velocities; returns the largest overlap relative to the smaller diameter of its pair
 /// (the parcel's own diameter against a wall). `damping` is [`pair_damping`] of the same
-/// list.
+/// list; `loops` picks each parcel's pair loop and is updated for the next call.
 ///
 /// Each parcel sums its own neighbours in list order, so the result does not depend on
 /// the number of threads. On x86-64 with AVX2 and FMA, each chunk runs the same source
 /// compiled for those instructions (picked at run time; a closure does not inherit a
 /// function's target features, so the dispatch sits inside the parallel loop).
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn accelerate<const D: usize, F: ChunkForcing<D>>(
     parcels: &mut Parcels<D>,
     neighbours: &NeighbourList,
@@ -84,6 +113,7 @@ pub(crate) fn accelerate<const D: usize, F: ChunkForcing<D>>(
     domain: &Domain<D>,
     forcing: impl IndexedParallelIterator<Item = F>,
     tau: f64,
+    loops: &mut PairLoops,
 ) -> f64 {
     let kernel = Kernel {
         position: &parcels.position,
@@ -100,18 +130,20 @@ pub(crate) fn accelerate<const D: usize, F: ChunkForcing<D>>(
     #[cfg(target_arch = "x86_64")]
     let fast =
         std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma");
+    loops.contacts.resize(parcels.len(), 0);
     parcels
         .acceleration
         .par_chunks_mut(CHUNK)
+        .zip(loops.contacts.par_chunks_mut(CHUNK))
         .zip(forcing)
         .enumerate()
-        .map(|(chunk, (out, mut forcing))| {
+        .map(|(chunk, ((out, contacts), mut forcing))| {
             #[cfg(target_arch = "x86_64")]
             if fast {
                 // SAFETY: the CPU supports the features the function is compiled for.
-                return unsafe { kernel.chunk_avx2(chunk * CHUNK, out, &mut forcing) };
+                return unsafe { kernel.chunk_avx2(chunk * CHUNK, out, contacts, &mut forcing) };
             }
-            kernel.chunk(chunk * CHUNK, out, &mut forcing)
+            kernel.chunk(chunk * CHUNK, out, contacts, &mut forcing)
         })
         .reduce(|| 0.0, f64::max)
 }
@@ -137,93 +169,139 @@ impl<const D: usize> Kernel<'_, D> {
         &self,
         first: usize,
         out: &mut [[f64; D]],
+        contacts: &mut [u8],
         forcing: &mut F,
     ) -> f64 {
-        self.chunk(first, out, forcing)
+        self.chunk(first, out, contacts, forcing)
     }
 
-    /// Accelerations of parcels first.. into `out`; the largest relative overlap.
+    /// Accelerations of parcels first.. into `out`; the largest relative overlap. Each
+    /// parcel's pair loop is masked or branching by its `contacts` of the last call
+    /// ([`PairLoops`]), which it replaces.
     #[inline(always)]
     fn chunk<F: ChunkForcing<D>>(
         &self,
         first: usize,
         out: &mut [[f64; D]],
+        contacts: &mut [u8],
         forcing: &mut F,
     ) -> f64 {
+        let mut max_overlap_rel = 0.0f64;
+        for (offset, (a, contacts)) in out.iter_mut().zip(contacts).enumerate() {
+            let i = first + offset;
+            let begin = self.neighbours.start[i] as usize;
+            let end = self.neighbours.start[i + 1] as usize;
+            let force = if f64::from(*contacts) >= MASKED_FROM * (end - begin) as f64 {
+                self.pair_forces::<true>(i, begin..end, contacts, &mut max_overlap_rel)
+            } else {
+                self.pair_forces::<false>(i, begin..end, contacts, &mut max_overlap_rel)
+            };
+            self.finish(i, force, a, &mut max_overlap_rel);
+            forcing.apply(offset, a, self.velocity[i], self.mass[i], self.tau);
+        }
+        max_overlap_rel
+    }
+
+    /// Σ_j F_ij over parcel i's list entries `entries`, every entry evaluated and the
+    /// non-touching masked out (`MASKED`) or skipped by a branch; counts the contacts
+    /// into `contacts` and raises `max_overlap_rel`.
+    #[inline(always)]
+    fn pair_forces<const MASKED: bool>(
+        &self,
+        i: usize,
+        entries: std::ops::Range<usize>,
+        contacts: &mut u8,
+        max_overlap_rel: &mut f64,
+    ) -> [f64; D] {
         let Kernel {
             position,
             velocity,
             diameter,
-            mass,
             neighbours,
             damping,
             law,
-            walls,
             images,
-            tau,
+            ..
         } = self;
         let (stiffness, floor) = (law.stiffness, law.force_floor);
-        let mut max_overlap_rel = 0.0f64;
-        for (offset, a) in out.iter_mut().enumerate() {
-            let i = first + offset;
-            let (xi, vi, di, mi) = (position[i], velocity[i], diameter[i], mass[i]);
-            let inverse_mass = 1.0 / mi;
-            let mut force = [0.0; D];
-            let begin = neighbours.start[i] as usize;
-            let end = neighbours.start[i + 1] as usize;
-            for (&j, &gamma) in neighbours.index[begin..end]
-                .iter()
-                .zip(&damping[begin..end])
-            {
-                let j = j as usize;
-                let mut separation = [0.0; D];
-                for k in 0..D {
-                    separation[k] = xi[k] - position[j][k];
-                }
-                images.apply(&mut separation);
-                let r2: f64 = separation.iter().map(|s| s * s).sum();
-                let dj = diameter[j];
-                let contact = 0.5 * (di + dj);
-                if r2 >= contact * contact {
-                    continue;
-                }
-                let distance = r2.sqrt();
-                let overlap = contact - distance;
-                // Coincident centres (distance 0) get no force rather than a NaN.
-                let inverse = 1.0 / distance.max(f64::MIN_POSITIVE);
-                let mut normal_velocity = 0.0;
-                for k in 0..D {
-                    normal_velocity += (vi[k] - velocity[j][k]) * separation[k];
-                }
-                normal_velocity *= inverse;
-                // Eq. 9-10 with the pair's γ_n (clipped at `floor`: −∞, or 0 without tension),
-                // divided by |x_i − x_j| to scale the separation.
-                let magnitude =
-                    (stiffness * overlap - gamma * normal_velocity).max(floor) * inverse;
-                for k in 0..D {
-                    force[k] += magnitude * separation[k];
-                }
-                let smaller = di.min(dj);
-                if overlap > max_overlap_rel * smaller {
-                    max_overlap_rel = overlap / smaller;
-                }
-            }
-            for wall in walls.iter() {
-                let overlap = 0.5 * di - wall.distance(xi[wall.axis]);
-                if overlap > 0.0 {
-                    let normal_velocity = wall.normal_sign * (vi[wall.axis] - wall.velocity);
-                    let magnitude = law.normal_force(overlap, normal_velocity, mi);
-                    force[wall.axis] += wall.normal_sign * magnitude;
-                    max_overlap_rel = max_overlap_rel.max(overlap / di);
-                }
-            }
+        let (xi, vi, di) = (position[i], velocity[i], diameter[i]);
+        let mut force = [0.0; D];
+        let mut touching_count = 0u32;
+        for (&j, &gamma) in neighbours.index[entries.clone()]
+            .iter()
+            .zip(&damping[entries])
+        {
+            let j = j as usize;
+            let mut separation = [0.0; D];
             for k in 0..D {
-                a[k] = force[k] * inverse_mass;
+                separation[k] = xi[k] - position[j][k];
             }
-            forcing.apply(offset, a, vi, mi, *tau);
+            images.apply(&mut separation);
+            let r2: f64 = separation.iter().map(|s| s * s).sum();
+            let dj = diameter[j];
+            let contact = 0.5 * (di + dj);
+            let touching = r2 < contact * contact;
+            if !MASKED && !touching {
+                continue;
+            }
+            touching_count += u32::from(touching);
+            let distance = r2.sqrt();
+            let overlap = contact - distance;
+            // Coincident centres (distance 0) get no force rather than a NaN.
+            let inverse = 1.0 / at_least(distance, f64::MIN_POSITIVE);
+            let mut normal_velocity = 0.0;
+            for k in 0..D {
+                normal_velocity += (vi[k] - velocity[j][k]) * separation[k];
+            }
+            normal_velocity *= inverse;
+            // Eq. 9-10 with the pair's γ_n (clipped at `floor`: −∞, or 0 without tension),
+            // divided by |x_i − x_j| to scale the separation.
+            let magnitude =
+                at_least(stiffness * overlap - gamma * normal_velocity, floor) * inverse;
+            for k in 0..D {
+                let sum = force[k] + magnitude * separation[k];
+                force[k] = if touching { sum } else { force[k] };
+            }
+            // a non-touching pair has overlap ≤ 0 and never raises the maximum
+            let smaller = if dj < di { dj } else { di };
+            if overlap > *max_overlap_rel * smaller {
+                *max_overlap_rel = overlap / smaller;
+            }
         }
-        max_overlap_rel
+        *contacts = touching_count.min(u32::from(u8::MAX)) as u8;
+        force
     }
+
+    /// Adds the wall forces on parcel i to its pair `force` and writes the acceleration.
+    #[inline(always)]
+    fn finish(&self, i: usize, mut force: [f64; D], a: &mut [f64; D], max_overlap_rel: &mut f64) {
+        let (xi, vi, di, mi) = (
+            self.position[i],
+            self.velocity[i],
+            self.diameter[i],
+            self.mass[i],
+        );
+        let inverse_mass = 1.0 / mi;
+        for wall in self.walls.iter() {
+            let overlap = 0.5 * di - wall.distance(xi[wall.axis]);
+            if overlap > 0.0 {
+                let normal_velocity = wall.normal_sign * (vi[wall.axis] - wall.velocity);
+                let magnitude = self.law.normal_force(overlap, normal_velocity, mi);
+                force[wall.axis] += wall.normal_sign * magnitude;
+                *max_overlap_rel = max_overlap_rel.max(overlap / di);
+            }
+        }
+        for k in 0..D {
+            a[k] = force[k] * inverse_mass;
+        }
+    }
+}
+
+/// max(x, floor) as one comparison: unlike `f64::max` it keeps a NaN `x` (which the
+/// caller's overlap check then reports), so the hot loop needs no NaN test.
+#[inline(always)]
+fn at_least(x: f64, floor: f64) -> f64 {
+    if x < floor { floor } else { x }
 }
 
 /// Elastic energy Σ k_n δ²/2 over overlapping pairs and wall contacts (J).
@@ -255,4 +333,85 @@ pub fn elastic_energy<const D: usize>(
         }
     }
     energy
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::cell_list::CellGrid;
+    use super::super::forcing::Damped;
+    use super::super::random::Random;
+    use super::*;
+
+    /// Parcels of U(0.5, 1) mm at random in a box with walls on axis 0 and periodic axes
+    /// beyond, dense enough that most have several contacts and some none.
+    fn dense_bed<const D: usize>(count: usize) -> (Parcels<D>, Domain<D>) {
+        let mut periodic = [true; D];
+        periodic[0] = false;
+        let side = 0.75e-3 * (count as f64 * 0.9).powf(1.0 / D as f64);
+        let domain = Domain::with_walls([side; D], periodic);
+        let mut random = Random::new(7, 3);
+        let mut parcels = Parcels::new();
+        for _ in 0..count {
+            let position = std::array::from_fn(|_| random.uniform_in(0.0, side));
+            let velocity = std::array::from_fn(|_| random.uniform_in(-1.0, 1.0));
+            let d = random.uniform_in(0.5e-3, 1e-3);
+            parcels.push(position, velocity, d, 2500.0 * d * d * d, d);
+        }
+        (parcels, domain)
+    }
+
+    /// The masked and the branching pair loops give the same accelerations and the same
+    /// largest overlap, bit for bit, with and without tension, in 2D and 3D: the choice
+    /// between them ([`PairLoops`]) is one of speed only.
+    fn masked_and_branching_agree<const D: usize>() {
+        let (mut parcels, domain) = dense_bed::<D>(1500);
+        for law in [
+            ContactLaw::new(2.25e7, 0.6),
+            ContactLaw::without_tension(2.25e7, 0.6),
+        ] {
+            let grid = CellGrid::new(&domain, 1.1e-3, 4 * parcels.len());
+            let (neighbours, _) = NeighbourList::build(&mut parcels, &domain, &grid, 1e-4);
+            let damping = pair_damping(&parcels, &neighbours, &law);
+            let chunks = parcels.len().div_ceil(CHUNK);
+            let mut run = |contacts: u8| {
+                let mut loops = PairLoops {
+                    contacts: vec![contacts; parcels.len()],
+                };
+                let forcing = rayon::iter::repeat_n(Damped(3.0), chunks);
+                let worst = accelerate(
+                    &mut parcels,
+                    &neighbours,
+                    &damping,
+                    &law,
+                    &domain,
+                    forcing,
+                    1e-8,
+                    &mut loops,
+                );
+                (worst, parcels.acceleration.clone(), loops.contacts)
+            };
+            let (branching, masked) = (run(0), run(u8::MAX));
+            assert!(branching.0 > 0.05, "the bed overlaps: {}", branching.0);
+            assert_eq!(branching.0.to_bits(), masked.0.to_bits());
+            assert_eq!(branching.2, masked.2, "the same contacts counted");
+            let touching = branching.2.iter().filter(|&&c| c > 0).count();
+            assert!(touching > parcels.len() / 2 && touching < parcels.len());
+            let contacts: usize = branching.2.iter().map(|&c| usize::from(c)).sum();
+            assert!(
+                contacts < neighbours.index.len(),
+                "listed pairs that do not touch"
+            );
+            for (b, m) in branching.1.iter().zip(&masked.1) {
+                for k in 0..D {
+                    assert_eq!(b[k].to_bits(), m[k].to_bits());
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn masked_and_branching_pair_loops_agree_bit_for_bit() {
+        masked_and_branching_agree::<2>();
+        masked_and_branching_agree::<3>();
+    }
 }

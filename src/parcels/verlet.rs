@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 use super::boundary::Domain;
 use super::cell_list::{CHUNK, CellGrid, NeighbourList};
 use super::contact::{ContactLaw, reduced_mass};
-use super::forces::{accelerate, elastic_energy, pair_damping};
+use super::forces::{PairLoops, accelerate, elastic_energy, pair_damping};
 use super::forcing::{Accelerated, Damped, Forcing, Unforced};
 use super::store::Parcels;
 
@@ -68,6 +68,9 @@ pub struct Simulation<const D: usize> {
     /// after a restore: the first step evaluates them, as after any gas step).
     #[serde(skip)]
     forces_current: bool,
+    /// Each parcel's pair loop (speed only: both give the same bits).
+    #[serde(skip)]
+    pair_loops: PairLoops,
 }
 
 /// The cell grid of the neighbour search: cells at least d_max + skin wide, at most
@@ -114,6 +117,7 @@ impl<const D: usize> Simulation<D> {
             damping,
             travelled: 0.0,
             forces_current: false,
+            pair_loops: PairLoops::default(),
         }
     }
 
@@ -149,6 +153,7 @@ impl<const D: usize> Simulation<D> {
             self.neighbours.skin,
         );
         forcing.permute(&order);
+        self.pair_loops.permute(&order);
         self.neighbours = neighbours;
         self.damping = pair_damping(&self.parcels, &self.neighbours, &self.law);
         self.travelled = 0.0;
@@ -221,12 +226,19 @@ impl<const D: usize> Simulation<D> {
     fn evaluate(&mut self, forcing: &mut Forcing<D>, tau: f64) -> Result<(), Instability> {
         let chunks = self.parcels.len().div_ceil(CHUNK);
         let parcels = &mut self.parcels;
-        let (neighbours, damping, law, domain) =
-            (&self.neighbours, &self.damping, &self.law, &self.domain);
+        let (neighbours, damping, law, domain, loops) = (
+            &self.neighbours,
+            &self.damping,
+            &self.law,
+            &self.domain,
+            &mut self.pair_loops,
+        );
         // one monomorphic pass per kind of forcing
         macro_rules! pass {
             ($forcing:expr) => {
-                accelerate(parcels, neighbours, damping, law, domain, $forcing, tau)
+                accelerate(
+                    parcels, neighbours, damping, law, domain, $forcing, tau, loops,
+                )
             };
         }
         self.max_overlap_rel = match forcing {
