@@ -18,7 +18,7 @@ pub struct ContactLaw {
     /// sqrt(π² + ln² e_p): t_c = this · sqrt(m*/k_n).
     time_factor: f64,
     /// Lower bound of the normal force: −∞ (tension allowed) or 0 (clipped).
-    pub(crate) force_floor: f64,
+    force_floor: f64,
 }
 
 impl ContactLaw {
@@ -81,8 +81,19 @@ impl ContactLaw {
     /// (negative when approaching).
     #[inline(always)]
     pub fn normal_force(&self, overlap: f64, normal_velocity: f64, reduced_mass: f64) -> f64 {
-        (self.stiffness * overlap - self.damping(reduced_mass) * normal_velocity)
-            .max(self.force_floor)
+        self.clip(self.stiffness * overlap - self.damping(reduced_mass) * normal_velocity)
+    }
+
+    /// A normal force clipped at the floor (−∞, or 0 without tension), as one comparison:
+    /// unlike `f64::max` it keeps a NaN, so a blow-up reaches the stepper's non-finite
+    /// check instead of being clipped away (and the contact kernel needs no NaN test).
+    #[inline(always)]
+    pub fn clip(&self, force: f64) -> f64 {
+        if force < self.force_floor {
+            self.force_floor
+        } else {
+            force
+        }
     }
 }
 

@@ -6,7 +6,7 @@ use super::boundary::{Domain, Wall};
 use super::cell_list::{CHUNK, NeighbourList};
 use super::contact::{ContactLaw, reduced_mass};
 use super::forcing::ChunkForcing;
-use super::store::Parcels;
+use super::store::{Parcels, gather};
 
 /// Damping coefficient γ_n(m*_ij) of every neighbour-list entry, aligned with
 /// `neighbours.index`: computed once per list build, so the force loop needs no
@@ -83,14 +83,14 @@ impl PairLoops {
     /// Reorders as [`Parcels::permute`] reorders the parcels.
     pub(crate) fn permute(&mut self, order: &[u32]) {
         if self.contacts.len() == order.len() {
-            self.contacts = order.iter().map(|&k| self.contacts[k as usize]).collect();
+            gather(&mut self.contacts, order);
         }
     }
 }
 
 /// A parcel runs masked when it had at least this fraction of its listed neighbours in
 /// contact at the previous evaluation. On the full-size 2D shock-tube case, from 1/2 the
-/// whole run took 0.81 of the branching loop's time; from 3/4 the plug gains less, and
+/// whole run took 0.81-0.84 of the branching loop's time (paired runs); from 3/4 the plug gains less, and
 /// masking every parcel doubles the loose bed's cost (docs/performance.md).
 const MASKED_FROM: f64 = 0.5;
 
@@ -223,7 +223,7 @@ impl<const D: usize> Kernel<'_, D> {
             images,
             ..
         } = self;
-        let (stiffness, floor) = (law.stiffness, law.force_floor);
+        let stiffness = law.stiffness;
         let (xi, vi, di) = (position[i], velocity[i], diameter[i]);
         let mut force = [0.0; D];
         let mut touching_count = 0u32;
@@ -248,16 +248,20 @@ impl<const D: usize> Kernel<'_, D> {
             let distance = r2.sqrt();
             let overlap = contact - distance;
             // Coincident centres (distance 0) get no force rather than a NaN.
-            let inverse = 1.0 / at_least(distance, f64::MIN_POSITIVE);
+            let nonzero = if distance < f64::MIN_POSITIVE {
+                f64::MIN_POSITIVE
+            } else {
+                distance
+            };
+            let inverse = 1.0 / nonzero;
             let mut normal_velocity = 0.0;
             for k in 0..D {
                 normal_velocity += (vi[k] - velocity[j][k]) * separation[k];
             }
             normal_velocity *= inverse;
-            // Eq. 9-10 with the pair's γ_n (clipped at `floor`: −∞, or 0 without tension),
+            // Eq. 9-10 with the pair's γ_n (clipped at the floor: −∞, or 0 without tension),
             // divided by |x_i − x_j| to scale the separation.
-            let magnitude =
-                at_least(stiffness * overlap - gamma * normal_velocity, floor) * inverse;
+            let magnitude = law.clip(stiffness * overlap - gamma * normal_velocity) * inverse;
             for k in 0..D {
                 let sum = force[k] + magnitude * separation[k];
                 force[k] = if touching { sum } else { force[k] };
@@ -295,13 +299,6 @@ impl<const D: usize> Kernel<'_, D> {
             a[k] = force[k] * inverse_mass;
         }
     }
-}
-
-/// max(x, floor) as one comparison: unlike `f64::max` it keeps a NaN `x` (which the
-/// caller's overlap check then reports), so the hot loop needs no NaN test.
-#[inline(always)]
-fn at_least(x: f64, floor: f64) -> f64 {
-    if x < floor { floor } else { x }
 }
 
 /// Elastic energy Σ k_n δ²/2 over overlapping pairs and wall contacts (J).

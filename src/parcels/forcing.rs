@@ -20,7 +20,7 @@ impl<const D: usize> Forcing<D> {
     /// Reorders the per-parcel forcing as [`super::Parcels::permute`] reorders the parcels.
     pub fn permute(&mut self, order: &[u32]) {
         if let Self::Gas(each) = self {
-            *each = order.iter().map(|&k| each[k as usize]).collect();
+            super::store::gather(each, order);
         }
     }
 }

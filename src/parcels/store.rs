@@ -37,6 +37,12 @@ pub fn contact_measure<const D: usize>(d: f64) -> f64 {
     }
 }
 
+/// Reorders per-parcel `values` as [`Parcels::permute`] reorders the parcels: new entry k
+/// is old entry `order[k]`.
+pub(crate) fn gather<T: Copy>(values: &mut Vec<T>, order: &[u32]) {
+    *values = order.iter().map(|&k| values[k as usize]).collect();
+}
+
 /// The parcels, one entry per parcel in every vector. The storage order changes when
 /// the neighbour search sorts the parcels by cell; `id` keeps each parcel's identity.
 /// A checkpoint stores them whole, in storage order (the neighbour list indexes it).
@@ -131,10 +137,6 @@ impl<const D: usize> Parcels<D> {
 
     /// Reorders every field so that new index k holds old parcel `order[k]`.
     pub fn permute(&mut self, order: &[u32]) {
-        fn gather<T: Copy>(v: &mut Vec<T>, order: &[u32]) {
-            let new: Vec<T> = order.iter().map(|&k| v[k as usize]).collect();
-            *v = new;
-        }
         gather(&mut self.id, order);
         gather(&mut self.position, order);
         gather(&mut self.velocity, order);
