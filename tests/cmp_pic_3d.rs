@@ -213,7 +213,7 @@ fn every_table1_row_has_3d_cases_that_pack_in_3d() {
             // the identity map makes −P dε/dt the solid's volume work (docs/validation.md)
             assert_eq!(
                 case.coupling.energy_nozzling,
-                shockbed::case::cmp_pic::EnergyNozzling::Pdv,
+                shockbed::coupling::EnergyNozzling::Pdv,
                 "{name}"
             );
         }

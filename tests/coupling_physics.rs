@@ -18,7 +18,6 @@ fn cmp_pic(name: &str, overrides: &[&str]) -> CmpPicCase {
     }
 }
 
-/// Steps to exactly `t_end`.
 /// A 2D case whose bed is held fixed (`coupling.frozen_bed`), with `overrides`, and its
 /// simulation.
 fn frozen_bed(name: &str, overrides: &[&str]) -> (CmpPicCase, CoupledSimulation<2>) {
@@ -29,6 +28,7 @@ fn frozen_bed(name: &str, overrides: &[&str]) -> (CmpPicCase, CoupledSimulation<
     (case, sim)
 }
 
+/// Steps to exactly `t_end`.
 fn run_to<const D: usize>(sim: &mut CoupledSimulation<D>, t_end: f64) {
     while sim.time() < t_end * (1.0 - 1e-14) {
         let dt = sim.stable_dt().min(t_end - sim.time());
@@ -81,6 +81,13 @@ fn closed_box_conserves_momentum_and_energy_to_round_off() {
 /// crossed the face, reflected and set the first parcels moving) in `D` dimensions (3D: a
 /// 5 mm × 5 mm periodic section, identity map; 2D: Eq. 21), with `more` overrides.
 fn small_shock_tube<const D: usize>(more: &[&str]) -> CoupledSimulation<D> {
+    let mut sim = small_shock_tube_at_start::<D>(more);
+    run_to(&mut sim, 6e-5);
+    sim
+}
+
+/// [`small_shock_tube`] before its first step.
+fn small_shock_tube_at_start<const D: usize>(more: &[&str]) -> CoupledSimulation<D> {
     let mut overrides = vec![
         "column.length=0.02",
         "column.upstream=0.006",
@@ -92,9 +99,7 @@ fn small_shock_tube<const D: usize>(more: &[&str]) -> CoupledSimulation<D> {
     }
     overrides.extend(more);
     let case = cmp_pic("cmp-pic/C-1.56-0.5-quick", &overrides);
-    let mut sim = setup::simulation::<D>(&case).unwrap().0;
-    run_to(&mut sim, 6e-5);
-    sim
+    setup::simulation::<D>(&case).unwrap().0
 }
 
 /// `residual` within `tolerance` of what crossed the boundaries along x, on every axis.
@@ -140,6 +145,63 @@ fn check_budget_closes<const D: usize>() {
         describe(&sim)
     );
     assert!(budget_closes(&b, 1e-10), "{D}D: {}", describe(&sim));
+}
+
+/// The small shock tube's pressure-coupling energy with `nozzling`: the pressure work on the
+/// parcels, the nozzling energy the gas took, and the gas's own residual (its energy change
+/// with the outflow and the drag work it gave up, less the nozzling), in J.
+fn pressure_energy<const D: usize>(nozzling: &str) -> (f64, f64, f64) {
+    let mut sim =
+        small_shock_tube_at_start::<D>(&[&format!("coupling.energy_nozzling={nozzling}")]);
+    let start = sim.gas.totals().energy * sim.depth();
+    run_to(&mut sim, 6e-5);
+    let t = sim.transfers();
+    let outflow = sim.gas.boundary_outflow().energy * sim.depth();
+    let gas_change = sim.gas.totals().energy * sim.depth() - start + outflow;
+    (
+        t.pressure_work,
+        t.nozzling,
+        gas_change + t.drag_work_from_gas - t.nozzling,
+    )
+}
+
+#[test]
+fn flux_nozzling_conserves_energy_to_round_off_in_2d_and_3d() {
+    for (d, [flux, pdv, paper]) in [
+        (2, ["flux", "pdv", "paper"].map(pressure_energy::<2>)),
+        (3, ["flux", "pdv", "paper"].map(pressure_energy::<3>)),
+    ] {
+        let (work, nozzling, residual) = flux;
+        assert!(
+            work > 0.0,
+            "{d}D: the pressure does work on the bed: {work:e} J"
+        );
+        // the gas took what is counted, and that is what the parcels gained
+        assert!(
+            residual.abs() <= 1e-10 * work,
+            "{d}D: gas residual {residual:e} J"
+        );
+        assert!(
+            (nozzling + work).abs() <= 1e-10 * work,
+            "{d}D: nozzling {nozzling:e} J against pressure work {work:e} J"
+        );
+        if d == 3 {
+            // the identity map: in the continuum −P∇·((1 − ε)u_p) is −P ∂ε/∂t, and the two
+            // discretisations agree (by 2.2-2.7 % over seeds 1-4); the paper's form, which
+            // leaves out the compaction work, does not (86 %)
+            assert!(
+                (nozzling / pdv.1 - 1.0).abs() < 0.05,
+                "flux {nozzling:e} J, pdv {:e} J",
+                pdv.1
+            );
+            assert!(
+                (paper.1 / pdv.1 - 1.0).abs() > 0.3,
+                "paper {:e} J, pdv {:e} J",
+                paper.1,
+                pdv.1
+            );
+        }
+    }
 }
 
 #[test]

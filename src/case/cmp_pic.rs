@@ -14,8 +14,8 @@ use super::common::{
 use super::keys::Field;
 use super::table::keyword;
 use super::{Invalid, Validate, num, require_open, require_positive};
-use crate::coupling::DragKind;
 use crate::coupling::added_mass::AddedMassKind;
+use crate::coupling::{DragKind, EnergyNozzling};
 use crate::gas::min_cells;
 
 /// A complete CMP-PIC case; every table has the documented defaults (C-1.56-0.5-quick).
@@ -105,16 +105,6 @@ keyword! {
         Implicit,
         /// No drag at all (tests of the porosity coupling alone).
         Off,
-    }
-}
-
-keyword! {
-    /// `coupling.energy_nozzling`: the energy source of the porosity field.
-    pub enum EnergyNozzling {
-        /// The paper's Eq 3: P ū_p·∇ε.
-        Paper,
-        /// Energy-conserving −P (ε^{n+1} − ε^n)/Δt.
-        Pdv,
     }
 }
 

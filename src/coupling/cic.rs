@@ -131,14 +131,27 @@ fn axis_neighbours<const D: usize>(
     } else {
         c
     };
-    let above = if i + 1 < n {
-        c + s
+    [below, cell_above(grid, periodic, k, c, i).unwrap_or(c)]
+}
+
+/// The interior cell above interior cell `c` (axis-k index `i`) along axis `k`, across the
+/// face they share: the next one, the wrapped one on a periodic axis, none at the upper end
+/// of a non-periodic one.
+pub(crate) fn cell_above<const D: usize>(
+    grid: &Grid<D>,
+    periodic: bool,
+    k: usize,
+    c: usize,
+    i: usize,
+) -> Option<usize> {
+    let (n, s) = (grid.cells[k], grid.stride[k]);
+    if i + 1 < n {
+        Some(c + s)
     } else if periodic {
-        c - (n - 1) * s
+        Some(c - (n - 1) * s)
     } else {
-        c
-    };
-    [below, above]
+        None
+    }
 }
 
 /// One 1-2-1 filter pass along every axis over the interior: f_i ← (f_{i−1} + 2 f_i + f_{i+1})/4

@@ -20,5 +20,6 @@ pub use compressible_drag::ParmarTenneti;
 pub use drag::{DiFeliceErgun, DragInput, DragKind, DragLaw, Gidaspow, Stokes};
 pub use gradient::central_gradient;
 pub use stepper::{
-    CoupledSimulation, CouplingOptions, MomentumAccount, MomentumBudget, PorosityMap, StepError,
+    CoupledSimulation, CouplingOptions, EnergyNozzling, MomentumAccount, MomentumBudget,
+    PorosityMap, StepError,
 };

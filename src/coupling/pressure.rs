@@ -2,7 +2,7 @@
 //! §3.3): −(1 − ε)∇P per unit volume, discretised so that it and the gas's nozzling P∇ε sum
 //! to a difference of face values, and so cancel cell by cell up to the ends of the box.
 
-use super::cic::for_each_interior;
+use super::cic::{cell_above, for_each_interior};
 use crate::gas::grid::Grid;
 
 /// The force on the solid of every cell (N in the parcels' units) and at the ends.
@@ -32,19 +32,13 @@ pub fn face_force<const D: usize>(
     for (k, out) in force.iter_mut().enumerate() {
         out.clear();
         out.resize(grid.padded_len(), 0.0);
-        let (n, s) = (grid.cells[k], grid.stride[k]);
+        let s = grid.stride[k];
         let area = grid.cell_volume() / grid.dx[k] * depth;
         let solid = |a: usize, b: usize| area * (1.0 - 0.5 * (eps[a] + eps[b]));
         for_each_interior(grid, |c, idx| {
             let i = idx[k];
             // the face above c: to the next cell, the wrapped one, or the ghost (no mass)
-            let above = if i + 1 < n {
-                Some(c + s)
-            } else if periodic[k] {
-                Some(c - (n - 1) * s)
-            } else {
-                None
-            };
+            let above = cell_above(grid, periodic[k], k, c, i);
             let phi = -solid(c, c + s) * (p[c + s] - p[c]);
             let above_mass = above.map_or(0.0, |a| mass[a]);
             let total = mass[c] + above_mass;

@@ -31,7 +31,7 @@ use crate::parcels::{ContactLaw, Forcing, GasForcing, Instability, Simulation};
 use crate::theory;
 
 use super::added_mass::AddedMassKind;
-use super::cic::{Stencil, smooth};
+use super::cic::{Stencil, cell_above, for_each_interior, smooth};
 use super::drag::{DragInput, DragKind, DragLaw, momentum_coefficient};
 use super::gradient::central_gradient;
 use super::pressure::face_force;
@@ -59,6 +59,22 @@ impl PorosityMap {
     }
 }
 
+/// The gas's energy source from the porosity field (`coupling.energy_nozzling`, spelt
+/// `"paper"`, `"pdv"`, `"flux"`; docs/physics.md, "Energy budget").
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum EnergyNozzling {
+    /// The paper's Eq 3: P ū_p·∇ε.
+    Paper,
+    /// −P (ε^{n+1} − εⁿ)/Δt: the solid's volume work where ε is the parcels' own fraction
+    /// (the identity map).
+    Pdv,
+    /// −P ∇·((1 − ε) ū_p), the divergence of the (mapped) solid flux, taken as the parcels'
+    /// pressure work handed back to the gas less a face-flux divergence: conserves energy to
+    /// round-off with any porosity map.
+    Flux,
+}
+
 /// The coupling choices of a run (`[coupling]`, docs/physics.md §3.3).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CouplingOptions {
@@ -72,8 +88,8 @@ pub struct CouplingOptions {
     pub drag: bool,
     /// Parcels held fixed: no DEM sub-cycles; the gas still feels their drag.
     pub frozen_bed: bool,
-    /// Energy nozzling −P(ε^{n+1} − εⁿ)/Δt instead of the paper's P ū_p·∇ε.
-    pub pdv: bool,
+    /// The energy source of the porosity field.
+    pub nozzling: EnergyNozzling,
     /// How the deposited solid fraction becomes the gas's porosity.
     pub map: PorosityMap,
     /// 1-2-1 smoothing passes of the deposited solid fraction.
@@ -106,7 +122,7 @@ pub struct EnergyTransfers {
     /// Work of the pressure force on the parcels.
     pub pressure_work: f64,
     /// Energy the nozzling term added to the gas: the paper's form with the gas's stage-mean
-    /// pressure, pdv at Pⁿ (its constant source); exact either way.
+    /// pressure, pdv at Pⁿ (its constant source), flux what it handed back; exact each way.
     pub nozzling: f64,
     /// Drag work the gas gave up (its exchange source; equals `drag_work` when conservative).
     pub drag_work_from_gas: f64,
@@ -248,6 +264,8 @@ pub struct CoupledSimulation<const D: usize> {
     ends_force: [f64; D],
     /// Pⁿ (stored cells, ghosts included); after the gas step P̄ − Pⁿ.
     pressure_start: Vec<f64>,
+    /// Σ_i w_ic W_i of the parcels' pressure work W_i (J), for the `"flux"` nozzling.
+    work_deposit: Vec<f64>,
     scratch: Vec<f64>,
     transfers: EnergyTransfers,
     momentum: MomentumAccount<D>,
@@ -328,6 +346,7 @@ impl<const D: usize> CoupledSimulation<D> {
             smoothed_mass: vec![0.0; len],
             ends_force: [0.0; D],
             pressure_start: vec![0.0; len],
+            work_deposit: Vec::new(),
             scratch: Vec::new(),
             transfers: EnergyTransfers::default(),
             momentum: MomentumAccount::default(),
@@ -729,10 +748,10 @@ impl<const D: usize> CoupledSimulation<D> {
         self.gas.step(dt).map_err(StepError::Gas)?;
         let deposit_start = Instant::now();
         self.count_nozzling(dt);
-        self.kick_pressure_change(dt);
+        let kicked = self.kick_pressure_change(dt);
         // (1) of the next step: deposit at t^{n+1}
         let eps = self.deposit();
-        let result = self.gas.set_porosity(eps).map_err(StepError::Gas);
+        let result = kicked.and(self.gas.set_porosity(eps).map_err(StepError::Gas));
         self.timing.gas += (deposit_start - gas_start).as_secs_f64();
         self.timing.coupling +=
             (gas_start - exchange_start).as_secs_f64() + deposit_start.elapsed().as_secs_f64();
@@ -794,22 +813,66 @@ impl<const D: usize> CoupledSimulation<D> {
         self.exchange_densities(&mut sources, &grid, dt);
         let mut nozzling = 0.0;
         let inv_dt = 1.0 / dt;
-        if self.options.pdv {
-            let eps_new = self.porosity_ahead();
-            // the gas still holds εⁿ until set_porosity
-            let prim = self.gas.primitives();
-            let eps_old = &self.gas.porosity().eps;
-            for c in grid.interior_indices() {
-                let source = -prim.p[c] * (eps_new[c] - eps_old[c]) * inv_dt;
-                sources.energy[c] += source;
-                nozzling += source;
+        match self.options.nozzling {
+            EnergyNozzling::Paper => {}
+            EnergyNozzling::Pdv => {
+                let eps_new = self.porosity_ahead();
+                // the gas still holds εⁿ until set_porosity
+                let prim = self.gas.primitives();
+                let eps_old = &self.gas.porosity().eps;
+                for c in grid.interior_indices() {
+                    let source = -prim.p[c] * (eps_new[c] - eps_old[c]) * inv_dt;
+                    sources.energy[c] += source;
+                    nozzling += source;
+                }
             }
+            EnergyNozzling::Flux => nozzling += self.solid_flux_source(&mut sources.energy, dt),
         }
         self.transfers.nozzling += nozzling * volume * dt * self.depth;
         for k in 0..D {
             self.momentum.solid_through_ends[k] += self.ends_force[k] * dt;
         }
         *self.gas.sources_mut() = sources;
+    }
+
+    /// The `"flux"` nozzling's constant source −P∇·((1 − ε)ū_p) added to `energy` (W/m³,
+    /// interior cells), returning its sum: −(1 − ε)ū_p·∇P as the pressure work the parcels
+    /// took in the sub-cycles, handed back with their stencils of tⁿ, less the divergence of
+    /// P(1 − ε)ū_p (Pⁿ, εⁿ and ū_p of the tⁿ deposit) from face means, which cancel in the
+    /// sum: no solid crosses a non-periodic end, so the pair creates nothing.
+    fn solid_flux_source(&mut self, energy: &mut [f64], dt: f64) -> f64 {
+        let grid = self.gas.grid();
+        let work = &mut self.work_deposit;
+        work.clear();
+        work.resize(grid.padded_len(), 0.0);
+        for (f, s) in self.frozen.iter().zip(&self.stencils) {
+            s.deposit(work, f.pressure_work);
+        }
+        let to_density = 1.0 / (grid.cell_volume() * self.depth * dt);
+        let mut returned = 0.0;
+        for c in grid.interior_indices() {
+            energy[c] -= work[c] * to_density;
+            returned -= work[c] * to_density;
+        }
+        let (p, eps) = (&self.gas.primitives().p, &self.gas.porosity().eps);
+        let (mass, momentum) = (&self.parcel_mass, &self.parcel_momentum);
+        for k in 0..D {
+            let solid_flux = |c: usize| {
+                if mass[c] > 0.0 {
+                    p[c] * (1.0 - eps[c]) * momentum[k][c] / mass[c]
+                } else {
+                    0.0
+                }
+            };
+            for_each_interior(grid, |c, idx| {
+                if let Some(a) = cell_above(grid, self.periodic[k], k, c, idx[k]) {
+                    let divergence = 0.5 * (solid_flux(c) + solid_flux(a)) / grid.dx[k];
+                    energy[c] -= divergence;
+                    energy[a] += divergence;
+                }
+            });
+        }
+        returned
     }
 
     /// Deposits each parcel's unscaled drag impulse and work, negated (the gas's share), with
@@ -865,7 +928,7 @@ impl<const D: usize> CoupledSimulation<D> {
             }
             sources.energy[c] *= scale;
             work_from_gas -= sources.energy[c];
-            if !self.options.pdv && mass > 0.0 {
+            if self.options.nozzling == EnergyNozzling::Paper && mass > 0.0 {
                 for k in 0..D {
                     sources.particle_velocity[k][c] = self.parcel_momentum[k][c] / mass;
                 }
@@ -890,7 +953,7 @@ impl<const D: usize> CoupledSimulation<D> {
             let mass = self.parcel_mass[c];
             for k in 0..D {
                 momentum[k] += mean[c] * gradient[k][c];
-                if !self.options.pdv && mass > 0.0 {
+                if self.options.nozzling == EnergyNozzling::Paper && mass > 0.0 {
                     energy += mean[c] * (self.parcel_momentum[k][c] / mass) * gradient[k][c];
                 }
             }
@@ -910,16 +973,16 @@ impl<const D: usize> CoupledSimulation<D> {
     /// stencils and mass of tⁿ (whose support is εⁿ's, so no face force is lost). The pair
     /// then cancels as the gas took it, stage by stage; conservative only (the end term
     /// counts in either scheme).
-    fn kick_pressure_change(&mut self, dt: f64) {
+    fn kick_pressure_change(&mut self, dt: f64) -> Result<(), StepError> {
         if !self.options.pressure_gradient {
-            return;
+            return Ok(());
         }
         let ends = self.pressure_fields(Pressure::Change);
         for k in 0..D {
             self.momentum.solid_through_ends[k] += ends[k] * dt;
         }
         if !self.options.conservative {
-            return;
+            return Ok(());
         }
         debug_assert!(
             self.frozen_ids == self.dem.parcels.id,
@@ -927,9 +990,14 @@ impl<const D: usize> CoupledSimulation<D> {
         );
         let p = &mut self.dem.parcels;
         let frozen_bed = self.options.frozen_bed;
+        let flux = self.options.nozzling == EnergyNozzling::Flux;
+        let deposit = &mut self.work_deposit;
+        deposit.clear();
+        deposit.resize(self.gas.grid().padded_len(), 0.0);
         let (mut impulse, mut work) = ([0.0; D], 0.0);
         for i in 0..p.len() {
             let s = &self.stencils[i];
+            let mut parcel_work = 0.0;
             for k in 0..D {
                 let dv = dt * s.interpolate(&self.gradient[k]);
                 let j = p.mass[i] * dv;
@@ -937,8 +1005,12 @@ impl<const D: usize> CoupledSimulation<D> {
                 if !frozen_bed {
                     let before = p.velocity[i][k];
                     p.velocity[i][k] += dv;
-                    work += j * 0.5 * (before + p.velocity[i][k]);
+                    parcel_work += j * 0.5 * (before + p.velocity[i][k]);
                 }
+            }
+            work += parcel_work;
+            if flux {
+                s.deposit(deposit, parcel_work);
             }
         }
         let m = &mut self.momentum;
@@ -949,6 +1021,19 @@ impl<const D: usize> CoupledSimulation<D> {
             }
         }
         self.transfers.pressure_work += work;
+        if flux {
+            // the "flux" nozzling hands this work back too, at once
+            let grid = self.gas.grid();
+            let to_density = 1.0 / (grid.cell_volume() * self.depth);
+            let mut returned = 0.0;
+            for c in grid.interior_indices() {
+                deposit[c] *= -to_density;
+                returned += deposit[c];
+            }
+            self.transfers.nozzling += returned / to_density;
+            self.gas.add_energy(deposit).map_err(StepError::Gas)?;
+        }
+        Ok(())
     }
 
     /// The state of the run for a checkpoint, at a gas-step boundary (after

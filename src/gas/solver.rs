@@ -252,6 +252,16 @@ impl<const D: usize> Solver<D> {
         self.set_porosity(eps)
     }
 
+    /// Adds `density` (J/m³, interior of a stored-cell array) to the cells' energy ερE,
+    /// keeping their mass and momentum, and recomputes the primitives: energy the coupling
+    /// hands over between steps.
+    pub fn add_energy(&mut self, density: &[f64]) -> Result<(), NonPhysical> {
+        for c in self.grid.interior_indices() {
+            self.state.energy[c] += density[c];
+        }
+        self.refresh_primitives()
+    }
+
     /// The interphase sources, created (zero) on first use; they act in every later stage.
     pub fn sources_mut(&mut self) -> &mut Sources<D> {
         let len = self.grid.padded_len();

@@ -8,7 +8,7 @@
 pub struct Sources<const D: usize> {
     /// Momentum source per axis (N/m³): the exchange `S_m` of docs/physics.md §3.3.
     pub momentum: [Vec<f64>; D],
-    /// Energy source (W/m³): the exchange `S_E`, or the `"pdv"` compaction work.
+    /// Energy source (W/m³): the exchange `S_E`, with the `"pdv"` or `"flux"` nozzling.
     pub energy: Vec<f64>,
     /// Mass-weighted parcel velocity ū_p per axis, for the paper's energy nozzling term (m/s).
     pub particle_velocity: [Vec<f64>; D],

@@ -1,8 +1,7 @@
 //! Builds a coupled simulation from a validated `model = "cmp-pic"` case (SPEC §3.4).
 
 use crate::case::cmp_pic::{
-    Arrangement, CmpPicCase, DragIntegration, EndKind, EnergyNozzling, GasStart,
-    PorosityMap as MapName,
+    Arrangement, CmpPicCase, DragIntegration, EndKind, GasStart, PorosityMap as MapName,
 };
 use crate::case::{CaseError, Invalid};
 use crate::error::{Error, Result};
@@ -233,7 +232,7 @@ pub fn options(case: &CmpPicCase, dem_dt: f64) -> CouplingOptions {
         implicit_drag: k.drag == DragIntegration::Implicit,
         drag: k.drag != DragIntegration::Off,
         frozen_bed: k.frozen_bed,
-        pdv: k.energy_nozzling == EnergyNozzling::Pdv,
+        nozzling: k.energy_nozzling,
         map: match (k.porosity_map, case.column.dimension) {
             (MapName::Eq21, 2) => PorosityMap::Eq21 {
                 knee: case.column.knee,
