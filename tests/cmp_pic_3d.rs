@@ -210,10 +210,10 @@ fn every_table1_row_has_3d_cases_that_pack_in_3d() {
             assert_eq!(case.shock.mach, row.mach, "{name}");
             let length = if suffix == "-3d" { 0.5 } else { 0.1 };
             assert_eq!(case.column.length, length, "{name}");
-            // the identity map makes −P dε/dt the solid's volume work (docs/validation.md)
+            // the default nozzling, which conserves energy in 3D as in 2D (docs/validation.md)
             assert_eq!(
                 case.coupling.energy_nozzling,
-                shockbed::coupling::EnergyNozzling::Pdv,
+                shockbed::coupling::EnergyNozzling::Flux,
                 "{name}"
             );
         }

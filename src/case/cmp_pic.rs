@@ -153,7 +153,7 @@ impl Default for Coupling {
             drag_law: DragKind::DiFeliceErgun,
             added_mass: AddedMassKind::Off,
             drag: DragIntegration::Explicit,
-            energy_nozzling: EnergyNozzling::Paper,
+            energy_nozzling: EnergyNozzling::Flux,
             porosity_map: PorosityMap::Eq21,
             smoothing: 0,
             pressure_gradient: true,
