@@ -176,13 +176,14 @@ fn flux_nozzling_conserves_energy_to_round_off_in_2d_and_3d() {
             work > 0.0,
             "{d}D: the pressure does work on the bed: {work:e} J"
         );
-        // the gas took what is counted, and that is what the parcels gained
+        // the gas took what is counted (to the round-off of its whole energy, 1e-11 of the
+        // work measured), and that is what the parcels gained (1e-16 measured)
         assert!(
             residual.abs() <= 1e-10 * work,
             "{d}D: gas residual {residual:e} J"
         );
         assert!(
-            (nozzling + work).abs() <= 1e-10 * work,
+            (nozzling + work).abs() <= 1e-12 * work,
             "{d}D: nozzling {nozzling:e} J against pressure work {work:e} J"
         );
         if d == 3 {

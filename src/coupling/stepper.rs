@@ -835,24 +835,39 @@ impl<const D: usize> CoupledSimulation<D> {
         *self.gas.sources_mut() = sources;
     }
 
+    /// Clears `work_deposit` for the `"flux"` nozzling and says whether it is on.
+    fn start_work_deposit(&mut self) -> bool {
+        let flux = self.options.nozzling == EnergyNozzling::Flux;
+        if flux {
+            self.work_deposit.clear();
+            self.work_deposit.resize(self.gas.grid().padded_len(), 0.0);
+        }
+        flux
+    }
+
+    /// Turns `work_deposit` (the parcels' pressure work per cell, J) in place into what the
+    /// `"flux"` nozzling hands back to the gas, −W_c · `to_density`, and returns its sum.
+    fn hand_back_work(&mut self, to_density: f64) -> f64 {
+        let mut returned = 0.0;
+        for c in self.gas.grid().interior_indices() {
+            self.work_deposit[c] *= -to_density;
+            returned += self.work_deposit[c];
+        }
+        returned
+    }
+
     /// The `"flux"` nozzling's constant source −P∇·((1 − ε)ū_p) added to `energy` (W/m³,
     /// interior cells), returning its sum: −(1 − ε)ū_p·∇P as the pressure work the parcels
-    /// took in the sub-cycles, handed back with their stencils of tⁿ, less the divergence of
+    /// took in the sub-cycles (deposited by [`CoupledSimulation::deposit_impulses`] with
+    /// their stencils of tⁿ) handed back, less the divergence of
     /// P(1 − ε)ū_p (Pⁿ, εⁿ and ū_p of the tⁿ deposit) from face means, which cancel in the
     /// sum: no solid crosses a non-periodic end, so the pair creates nothing.
     fn solid_flux_source(&mut self, energy: &mut [f64], dt: f64) -> f64 {
+        let to_density = 1.0 / (self.gas.grid().cell_volume() * self.depth * dt);
+        let returned = self.hand_back_work(to_density);
         let grid = self.gas.grid();
-        let work = &mut self.work_deposit;
-        work.clear();
-        work.resize(grid.padded_len(), 0.0);
-        for (f, s) in self.frozen.iter().zip(&self.stencils) {
-            s.deposit(work, f.pressure_work);
-        }
-        let to_density = 1.0 / (grid.cell_volume() * self.depth * dt);
-        let mut returned = 0.0;
         for c in grid.interior_indices() {
-            energy[c] -= work[c] * to_density;
-            returned -= work[c] * to_density;
+            energy[c] += self.work_deposit[c];
         }
         let (p, eps) = (&self.gas.primitives().p, &self.gas.porosity().eps);
         let (mass, momentum) = (&self.parcel_mass, &self.parcel_momentum);
@@ -876,10 +891,12 @@ impl<const D: usize> CoupledSimulation<D> {
     }
 
     /// Deposits each parcel's unscaled drag impulse and work, negated (the gas's share), with
-    /// its tⁿ stencil, and adds this step's impulses and work on the parcels to the totals.
+    /// its tⁿ stencil, and adds this step's impulses and work on the parcels to the totals;
+    /// for the `"flux"` nozzling, also its pressure work into `work_deposit`.
     fn deposit_impulses(&mut self, sources: &mut Sources<D>) {
         let (mut drag, mut pressure, mut walls) = ([0.0; D], [0.0; D], [0.0; D]);
         let (mut work, mut pressure_work) = (0.0, 0.0);
+        let flux = self.start_work_deposit();
         for (f, s) in self.frozen.iter().zip(&self.stencils) {
             for k in 0..D {
                 s.deposit(&mut sources.momentum[k], -f.impulse[k]);
@@ -890,6 +907,9 @@ impl<const D: usize> CoupledSimulation<D> {
             s.deposit(&mut sources.energy, -f.work);
             work += f.scale * f.work;
             pressure_work += f.pressure_work;
+            if flux {
+                s.deposit(&mut self.work_deposit, f.pressure_work);
+            }
         }
         let m = &mut self.momentum;
         for k in 0..D {
@@ -988,12 +1008,9 @@ impl<const D: usize> CoupledSimulation<D> {
             self.frozen_ids == self.dem.parcels.id,
             "stencils follow the parcels"
         );
+        let flux = self.start_work_deposit();
         let p = &mut self.dem.parcels;
         let frozen_bed = self.options.frozen_bed;
-        let flux = self.options.nozzling == EnergyNozzling::Flux;
-        let deposit = &mut self.work_deposit;
-        deposit.clear();
-        deposit.resize(self.gas.grid().padded_len(), 0.0);
         let (mut impulse, mut work) = ([0.0; D], 0.0);
         for i in 0..p.len() {
             let s = &self.stencils[i];
@@ -1010,7 +1027,7 @@ impl<const D: usize> CoupledSimulation<D> {
             }
             work += parcel_work;
             if flux {
-                s.deposit(deposit, parcel_work);
+                s.deposit(&mut self.work_deposit, parcel_work);
             }
         }
         let m = &mut self.momentum;
@@ -1023,15 +1040,11 @@ impl<const D: usize> CoupledSimulation<D> {
         self.transfers.pressure_work += work;
         if flux {
             // the "flux" nozzling hands this work back too, at once
-            let grid = self.gas.grid();
-            let to_density = 1.0 / (grid.cell_volume() * self.depth);
-            let mut returned = 0.0;
-            for c in grid.interior_indices() {
-                deposit[c] *= -to_density;
-                returned += deposit[c];
-            }
-            self.transfers.nozzling += returned / to_density;
-            self.gas.add_energy(deposit).map_err(StepError::Gas)?;
+            let to_density = 1.0 / (self.gas.grid().cell_volume() * self.depth);
+            self.transfers.nozzling += self.hand_back_work(to_density) / to_density;
+            self.gas
+                .add_energy(&self.work_deposit)
+                .map_err(StepError::Gas)?;
         }
         Ok(())
     }
