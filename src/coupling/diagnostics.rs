@@ -1,6 +1,6 @@
 //! CMP-PIC diagnostics (docs/physics.md §3.5): span-averaged profiles, the upstream surface, the
-//! compaction front (tail, centre, head), u_comp, φ_comp, the plateau and the spikes, and
-//! the steady-window averages of a run.
+//! compaction front (tail, centre, head), u_comp, φ_comp, the plug, the plateau and the
+//! spikes, and the steady-window averages of a run.
 
 use super::erf_fit::{self, ErfFit};
 use super::stepper::CoupledSimulation;
@@ -70,6 +70,32 @@ impl Profile {
         }
     }
 
+    /// The plug's u_p and φ: their means over the middle half of [`upstream`, `tail`]
+    /// (clear of the upstream surface's ramp and of the front's slow rear),
+    /// NaN unless it holds [`PLUG_MIN_CELLS`] centres and its halves' mean u_p agree within
+    /// [`PLUG_FLATNESS`].
+    fn plug(&self, upstream: f64, tail: f64) -> (f64, f64) {
+        let quarter = 0.25 * (tail - upstream);
+        let (low, high) = (upstream + quarter, tail - quarter);
+        let cells = self
+            .gas
+            .x
+            .iter()
+            .filter(|x| **x >= low && **x <= high)
+            .count();
+        let middle = 0.5 * (low + high);
+        let (first, second) = (
+            self.mean_over(&self.u_p, low, middle),
+            self.mean_over(&self.u_p, middle, high),
+        );
+        let u = self.mean_over(&self.u_p, low, high);
+        let flat = (second - first).abs() <= PLUG_FLATNESS * u.abs();
+        if cells < PLUG_MIN_CELLS || !flat {
+            return (f64::NAN, f64::NAN);
+        }
+        (u, self.mean_over(&self.phi, low, high))
+    }
+
     /// Most downstream x where `field` crosses `level` from above (interpolated between
     /// centres), searching only at or beyond `from`; NaN when it never reaches `level`.
     fn last_crossing(&self, field: &[f64], level: f64, from: f64) -> f64 {
@@ -110,6 +136,13 @@ pub struct FrontSettings {
 /// mean parcel diameters.
 pub const BEHIND_TAIL: f64 = 10.0;
 
+/// The plug is flat when the mean u_p of its window's two halves differ by at most this
+/// fraction of their mean.
+pub const PLUG_FLATNESS: f64 = 0.05;
+
+/// The fewest cell centres the plug's window may hold.
+const PLUG_MIN_CELLS: usize = 4;
+
 /// Half-length of the window of the erf fits around the front's centre, in w_erf: erf(8)
 /// is 1 to round-off, so the window holds the whole front and about 1.7 w_erf of flat on
 /// either side.
@@ -140,6 +173,12 @@ pub struct Front {
     pub w_cf_phi: f64,
     /// φ_comp: mean φ over the window of u_comp, run's geometry.
     pub phi_comp: f64,
+    /// The plug's velocity: mean u_p over the middle half of [x_US + 5 d̄, tail] (m/s); NaN
+    /// unless that window holds 4 centres or more and is flat (the means of its halves
+    /// within [`PLUG_FLATNESS`]).
+    pub u_plug: f64,
+    /// The plug's solid fraction: mean φ over the same window, run's geometry.
+    pub phi_plug: f64,
     /// θ at CF_tail.
     pub theta_plateau: f64,
     /// The gas temperature at CF_tail (K): how much the gas that crossed the front heated.
@@ -164,6 +203,8 @@ impl Front {
         x_cf_phi: f64::NAN,
         w_cf_phi: f64::NAN,
         phi_comp: f64::NAN,
+        u_plug: f64::NAN,
+        phi_plug: f64::NAN,
         theta_plateau: f64::NAN,
         temperature_tail: f64::NAN,
         velocity_spike: f64::NAN,
@@ -231,6 +272,7 @@ impl Front {
         let window_start = clear.max(tail - BEHIND_TAIL * s.mean_parcel_diameter);
         front.u_comp = profile.mean_over(&profile.u_p, window_start, tail);
         front.phi_comp = profile.mean_over(&profile.phi, window_start, tail);
+        (front.u_plug, front.phi_plug) = profile.plug(clear, tail);
         if let Some(phi_fit) = fit_around(&profile.phi, u_fit.centre, u_fit.width) {
             front.x_cf_phi = phi_fit.centre;
             front.w_cf_phi = phi_fit.width_5_95();
@@ -312,6 +354,10 @@ pub struct Record {
 /// relative to the window's speed.
 pub const STEADY_SPEED_TOLERANCE: f64 = 0.05;
 
+/// How much the plateau's θ may differ between the first and last thirds of its window,
+/// relative to the window's mean (or twice the difference's standard error, if larger).
+pub const PLATEAU_LEVEL_TOLERANCE: f64 = 0.05;
+
 /// Averages over the steady window of a run (docs/physics.md §3.5).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Steady {
@@ -324,6 +370,15 @@ pub struct Steady {
     pub settled: bool,
     /// Records in the window.
     pub records: usize,
+    /// Start of the plateau's window, where θ and the tail's temperature are averaged: the
+    /// first record from which θ holds a level, the means of the window's first and last
+    /// thirds agreeing within [`PLATEAU_LEVEL_TOLERANCE`] (s); NaN if no such start leaves a
+    /// quarter of the records (the last half then).
+    pub t_plateau: f64,
+    /// Whether θ reached a level.
+    pub plateau_settled: bool,
+    /// Records in the plateau's window.
+    pub plateau_records: usize,
     /// Least-squares slope of x_CF(t) over the window: V_CF (m/s).
     pub v_cf: f64,
     /// Standard error of that slope from the scatter of x_CF about the line (m/s).
@@ -341,9 +396,13 @@ pub struct Steady {
     pub w_cf_phi: Statistics,
     /// φ_comp, run's geometry.
     pub phi_comp: Statistics,
-    /// θ at the CF tail.
+    /// The plug's velocity, over the records where a flat plug exists (m/s).
+    pub u_plug: Statistics,
+    /// The plug's solid fraction, run's geometry.
+    pub phi_plug: Statistics,
+    /// θ at the CF tail, over the plateau's window.
     pub theta_plateau: Statistics,
-    /// T at the CF tail (K).
+    /// T at the CF tail (K), over the plateau's window.
     pub temperature_tail: Statistics,
     /// P_upstream (Pa).
     pub p_upstream: Statistics,
@@ -378,6 +437,44 @@ fn line_slope(points: &[(f64, f64)]) -> (f64, f64) {
     (slope, stderr)
 }
 
+/// The fitted centre's (t, x_CF) of `records`.
+fn centres(records: &[&Record]) -> Vec<(f64, f64)> {
+    records.iter().map(|r| (r.t, r.front.x_cf)).collect()
+}
+
+/// Whether x_CF moves at one speed over `window`: the speeds of its first and last thirds
+/// within [`STEADY_SPEED_TOLERANCE`] of the whole window's.
+fn constant_speed(window: &[&Record]) -> bool {
+    let third = window.len() / 3;
+    let speed = line_slope(&centres(window)).0;
+    let first = line_slope(&centres(&window[..third])).0;
+    let last = line_slope(&centres(&window[window.len() - third..])).0;
+    (first - last).abs() <= STEADY_SPEED_TOLERANCE * speed.abs()
+}
+
+/// Whether θ holds a level over `window`: the means of its first and last thirds within
+/// [`PLATEAU_LEVEL_TOLERANCE`] of the window's mean, or within twice their difference's
+/// standard error where the scatter is larger than that.
+fn level_theta(window: &[&Record]) -> bool {
+    let theta = |records: &[&Record]| {
+        Statistics::of(
+            &records
+                .iter()
+                .map(|r| r.front.theta_plateau)
+                .collect::<Vec<_>>(),
+        )
+    };
+    let third = window.len() / 3;
+    let (all, first, last) = (
+        theta(window),
+        theta(&window[..third]),
+        theta(&window[window.len() - third..]),
+    );
+    let scatter = 2.0 * first.stderr.hypot(last.stderr);
+    let tolerance = (PLATEAU_LEVEL_TOLERANCE * all.mean.abs()).max(scatter);
+    (first.mean - last.mean).abs() <= tolerance
+}
+
 impl Steady {
     /// The steady-window statistics of the records where the front is defined and its
     /// head has not passed `head_limit` (m: the wall that holds the parcels stops the bed
@@ -392,43 +489,41 @@ impl Steady {
         if valid.len() < 9 {
             return None;
         }
-        let centre = |records: &[&Record]| -> Vec<(f64, f64)> {
-            records.iter().map(|r| (r.t, r.front.x_cf)).collect()
-        };
-        // The window keeps at least a quarter of the records, and each third at least 3.
+        // A window keeps at least a quarter of the records, and each third at least 3.
         let last_start = valid.len() - valid.len().div_ceil(4).max(9);
-        let settled_at = (0..=last_start).find(|&i| {
-            let window = &valid[i..];
-            let third = window.len() / 3;
-            let speed = line_slope(&centre(window)).0;
-            let first = line_slope(&centre(&window[..third])).0;
-            let last = line_slope(&centre(&window[window.len() - third..])).0;
-            (first - last).abs() <= STEADY_SPEED_TOLERANCE * speed.abs()
-        });
-        let start = settled_at.unwrap_or(valid.len() / 2);
-        let window = &valid[start..];
-        let stat = |f: fn(&Front) -> f64| {
-            Statistics::of(&window.iter().map(|r| f(&r.front)).collect::<Vec<_>>())
+        let first_from =
+            |holds: fn(&[&Record]) -> bool| (0..=last_start).find(|&i| holds(&valid[i..]));
+        let settled_at = first_from(constant_speed);
+        let plateau_at = first_from(level_theta);
+        let window = &valid[settled_at.unwrap_or(valid.len() / 2)..];
+        let plateau = &valid[plateau_at.unwrap_or(valid.len() / 2)..];
+        let stat = |records: &[&Record], f: fn(&Front) -> f64| {
+            Statistics::of(&records.iter().map(|r| f(&r.front)).collect::<Vec<_>>())
         };
-        let (v_cf, v_cf_stderr) = line_slope(&centre(window));
+        let (v_cf, v_cf_stderr) = line_slope(&centres(window));
         let momentum: Vec<(f64, f64)> = window.iter().map(|r| (r.t, r.parcel_momentum)).collect();
         Some(Steady {
             t_steady: settled_at.map_or(f64::NAN, |i| valid[i].t),
             settled: settled_at.is_some(),
             records: window.len(),
+            t_plateau: plateau_at.map_or(f64::NAN, |i| valid[i].t),
+            plateau_settled: plateau_at.is_some(),
+            plateau_records: plateau.len(),
             v_cf,
             v_cf_stderr,
             parcel_momentum_rate: line_slope(&momentum).0,
-            u_comp: stat(|f| f.u_comp),
-            w_cf: stat(|f| f.w_cf),
-            w_cf_crossings: stat(|f| f.w_cf_crossings),
-            w_cf_phi: stat(|f| f.w_cf_phi),
-            phi_comp: stat(|f| f.phi_comp),
-            theta_plateau: stat(|f| f.theta_plateau),
-            temperature_tail: stat(|f| f.temperature_tail),
-            p_upstream: stat(|f| f.p_upstream),
-            velocity_spike: stat(|f| f.velocity_spike),
-            temperature_spike: stat(|f| f.temperature_spike),
+            u_comp: stat(window, |f| f.u_comp),
+            w_cf: stat(window, |f| f.w_cf),
+            w_cf_crossings: stat(window, |f| f.w_cf_crossings),
+            w_cf_phi: stat(window, |f| f.w_cf_phi),
+            phi_comp: stat(window, |f| f.phi_comp),
+            u_plug: stat(window, |f| f.u_plug),
+            phi_plug: stat(window, |f| f.phi_plug),
+            theta_plateau: stat(plateau, |f| f.theta_plateau),
+            temperature_tail: stat(plateau, |f| f.temperature_tail),
+            p_upstream: stat(window, |f| f.p_upstream),
+            velocity_spike: stat(window, |f| f.velocity_spike),
+            temperature_spike: stat(window, |f| f.temperature_spike),
         })
     }
 }
@@ -501,6 +596,42 @@ mod tests {
         assert!((f.theta_plateau - 0.5).abs() < 1e-12, "{f:?}");
         assert!(
             (f.temperature_tail - (300.0 + 1e3 * f.x_tail)).abs() < 1e-9,
+            "{f:?}"
+        );
+    }
+
+    /// The plug's state is the plug's, where a slow rear behind the front's tail pulls
+    /// u_comp down; a bed without a flat stretch has no plug.
+    #[test]
+    fn the_plug_is_measured_clear_of_the_front_rear() {
+        let (centre, w_erf, u) = (0.0513, 7e-3, 9.0);
+        let tail = centre - erf_fit::TAIL_OFFSET * w_erf;
+        let mut slow_rear = bed(centre, w_erf, u, 0.62, 0.0);
+        // u_p falls linearly by up to 20 % over the last 5 mm before the tail
+        for (x, u_p) in slow_rear.gas.x.iter().zip(slow_rear.u_p.iter_mut()) {
+            if *x > tail - 5e-3 && *x <= tail {
+                *u_p *= 1.0 - 0.2 * (x - (tail - 5e-3)) / 5e-3;
+            }
+        }
+        let f = Front::of(&slow_rear, &SETTINGS);
+        assert!(f.u_comp < 0.96 * u, "the rear is in u_comp's window: {f:?}");
+        assert!((f.u_plug - u).abs() < 1e-9 * u, "{f:?}");
+        assert!((f.phi_plug - 0.62).abs() < 1e-9, "{f:?}");
+        // on the clean bed the plug and the window behind the tail agree
+        let clean = Front::of(&bed(centre, w_erf, u, 0.62, 0.0), &SETTINGS);
+        assert!((clean.u_plug - u).abs() < 1e-9 * u, "{clean:?}");
+        assert!(clean.u_comp > 0.97 * clean.u_plug, "{clean:?}");
+        // u_p rising through the whole compacted bed: its halves differ by far more than 5 %
+        let mut ramp = bed(centre, w_erf, u, 0.62, 0.0);
+        let x_us = 0.02;
+        for (x, u_p) in ramp.gas.x.iter().zip(ramp.u_p.iter_mut()) {
+            if *x >= x_us && *x < tail {
+                *u_p *= 0.2 + 0.8 * (x - x_us) / (tail - x_us);
+            }
+        }
+        let f = Front::of(&ramp, &SETTINGS);
+        assert!(
+            f.x_cf.is_finite() && f.u_plug.is_nan() && f.phi_plug.is_nan(),
             "{f:?}"
         );
     }
@@ -589,5 +720,60 @@ mod tests {
             })
             .collect();
         assert!(!Steady::of(&accelerating, 1.0).unwrap().settled);
+    }
+
+    /// θ that relaxes to a level long after the front's speed is constant (the 3D
+    /// full-size run): its window starts where θ settles, not where the speed does, and its
+    /// mean is the level; a θ that keeps falling never settles.
+    #[test]
+    fn the_plateau_window_starts_when_theta_holds_a_level() {
+        let (v, level, relax) = (40.0, 0.27, 8e-4);
+        let theta = |t: f64| level + 0.6 * (-t / relax).exp();
+        let records: Vec<Record> = (0..120)
+            .map(|k| {
+                let t = 1e-4 * k as f64;
+                let x_cf = 0.03 + v * t;
+                let noise = if k % 2 == 0 { 0.004 } else { -0.004 };
+                let front = Front {
+                    x_cf,
+                    w_cf: 4e-3,
+                    x_head: x_cf + 2e-3,
+                    theta_plateau: theta(t) + noise,
+                    temperature_tail: 300.0 * (1.0 + theta(t)),
+                    ..Front::NONE
+                };
+                Record {
+                    t,
+                    front,
+                    parcel_momentum: 0.0,
+                }
+            })
+            .collect();
+        let s = Steady::of(&records, 1.0).unwrap();
+        assert!(s.settled && s.t_steady < 1e-4, "{s:?}");
+        // 0.6 e^(−t/relax) is 5 % of the level at 2.0 ms and 1 % at 3.3 ms
+        assert!(s.plateau_settled, "{s:?}");
+        assert!(s.t_plateau > 1.0e-3 && s.t_plateau < 3.3e-3, "{s:?}");
+        assert!((s.theta_plateau.mean - level).abs() < 0.02 * level, "{s:?}");
+        // the speed's window from t = 0 would have averaged the relaxation in
+        let from_start = Statistics::of(
+            &records
+                .iter()
+                .map(|r| r.front.theta_plateau)
+                .collect::<Vec<_>>(),
+        );
+        assert!(from_start.mean > 1.15 * level, "{from_start:?}");
+        assert_eq!(s.plateau_records, s.temperature_tail.n, "{s:?}");
+        let falling: Vec<Record> = records
+            .iter()
+            .map(|r| Record {
+                front: Front {
+                    theta_plateau: 0.9 - 60.0 * r.t,
+                    ..r.front
+                },
+                ..*r
+            })
+            .collect();
+        assert!(!Steady::of(&falling, 1.0).unwrap().plateau_settled);
     }
 }

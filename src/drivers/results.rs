@@ -308,15 +308,15 @@ pub struct CmpPicSteady {
     pub w_cf_over_d_p: f64,
     /// w_CF / the parcels' mean diameter (–).
     pub w_cf_over_d_parcel: f64,
-    /// θ = (P − P0)/(P_r − P0) at the front tail (–).
+    /// θ = (P − P0)/(P_r − P0) at the front tail, over the plateau's window (–).
     pub theta_plateau: f64,
-    /// Its standard deviation over the steady window (–).
+    /// Its standard deviation over the plateau's window (–).
     pub theta_plateau_std: f64,
-    /// The gas temperature at the front tail over T0 (–): the heating of the gas that
-    /// crossed the front (1 for an isothermal crossing).
+    /// The gas temperature at the front tail over T0, over the plateau's window (–): the
+    /// heating of the gas that crossed the front (1 for an isothermal crossing).
     #[serde(rename = "T_tail_over_T0")]
     pub temperature_tail_over_t0: f64,
-    /// Its standard deviation over the steady window (–).
+    /// Its standard deviation over the plateau's window (–).
     #[serde(rename = "T_tail_over_T0_std")]
     pub temperature_tail_over_t0_std: f64,
     /// Span-averaged pressure just upstream of the bed's surface (Pa).
@@ -339,6 +339,17 @@ pub struct CmpPicSteady {
     pub phi_comp_measured: f64,
     /// Its standard deviation over the steady window (–).
     pub phi_comp_measured_std: f64,
+    /// The plug's velocity: mean u_p over the middle half of the compacted bed, over the
+    /// steady window's records where that plug is flat (m/s; null where none is).
+    pub u_plug: f64,
+    /// Its standard deviation over those records (m/s).
+    pub u_plug_std: f64,
+    /// The plug's solid fraction over the same cells and records, run's geometry (–).
+    pub phi_plug: f64,
+    /// Its standard deviation over those records (–).
+    pub phi_plug_std: f64,
+    /// Records of the steady window with a flat plug.
+    pub plug_records: usize,
     /// phi0_measured mapped to 3D by Eq. 21 (–).
     pub phi0_3d: f64,
     /// phi_comp_measured mapped to 3D by Eq. 21 (–).
@@ -347,8 +358,8 @@ pub struct CmpPicSteady {
     /// t = 0 (–; used by check_momentum).
     pub phi0_eff: f64,
     /// Start of the window: the first record from which the fitted x_CF moves at constant
-    /// speed (the speeds of the window's halves within 5 %) (s); null if it never does (the
-    /// averages then use the last half).
+    /// speed (the speeds of the window's first and last thirds within 5 %) (s); null if it
+    /// never does (the averages then use the last half).
     pub t_steady: f64,
     /// t_steady / (L / V_sc), the paper's time scale (–).
     pub t_steady_scaled: f64,
@@ -356,6 +367,15 @@ pub struct CmpPicSteady {
     pub steady_settled: bool,
     /// History records in the window.
     pub steady_records: usize,
+    /// Start of the plateau's window, where theta_plateau and T_tail_over_T0 are averaged:
+    /// the first record from which θ holds a level (the means of the window's first and
+    /// last thirds within 5 %, or within twice their standard error) (s); null if it never
+    /// does (the last half then).
+    pub t_plateau: f64,
+    /// Whether θ reached a level.
+    pub plateau_settled: bool,
+    /// History records in the plateau's window.
+    pub plateau_records: usize,
     /// Compaction-front centre x_CF at the end (m, lab frame).
     pub x_cf_final: f64,
     /// Eqs. 14, 15, 24 with Table 1's P_r, φ0 and φ_comp.
@@ -372,6 +392,11 @@ pub struct CmpPicSteady {
     pub check_kinematics: Check,
     /// Momentum: u_comp V_CF against (P_upstream − P0) / (ρ_p φ0_eff) (m²/s²).
     pub check_momentum: Check,
+    /// Kinematics with the plug's state: u_plug / V_CF against 1 − φ0/φ_plug.
+    pub check_kinematics_plug: Check,
+    /// Momentum with the plug's state: u_plug V_CF against (P_upstream − P0) / (ρ_p
+    /// φ0_eff) (m²/s²).
+    pub check_momentum_plug: Check,
     /// The parcels' momentum gain over the steady window, per unit of their mass per
     /// length: L dΣm u_x/dt / Σ m, the force per cross-section that accelerates them over
     /// ρ_p φ0_eff (m²/s²).

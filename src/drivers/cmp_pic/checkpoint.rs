@@ -32,8 +32,8 @@ pub const FILE: &str = "checkpoint.bin";
 /// Format version of the payload: bump it whenever a saved state type changes (version 1
 /// was the hand-written encoding; 3 added the momentum account and the gas's momentum
 /// outflow; 5 the parcels' momentum and the tail's temperature in the history records, and
-/// the parcels' mass in the bed).
-const VERSION: u32 = 5;
+/// the parcels' mass in the bed; 6 the plug's state in the history records).
+const VERSION: u32 = 6;
 
 /// Measured quantities of the initial bed (fixed at t = 0, kept across restarts).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -236,6 +236,8 @@ mod tests {
             x_cf_phi: 4.5,
             w_cf_phi: 6.5,
             phi_comp: f64::NAN,
+            u_plug: 3.5,
+            phi_plug: 0.64,
             theta_plateau: 9.0,
             temperature_tail: 345.0,
             velocity_spike: 10.0,

@@ -40,7 +40,7 @@ pub const PROFILE_HEADER: [&str; 11] = [
 ];
 
 /// Front columns of `history.csv`, before the probes.
-const HISTORY_FRONT: [&str; 15] = [
+const HISTORY_FRONT: [&str; 17] = [
     "t",
     "x_us",
     "x_cf",
@@ -56,6 +56,8 @@ const HISTORY_FRONT: [&str; 15] = [
     "w_cf_crossings",
     "x_cf_phi",
     "w_cf_phi",
+    "u_plug",
+    "phi_plug",
 ];
 
 /// Conservation columns of `history.csv`, after the probes (x components; energies in J).
@@ -237,6 +239,8 @@ impl Context<'_> {
             front.w_cf_crossings,
             front.x_cf_phi,
             front.w_cf_phi,
+            front.u_plug,
+            front.phi_plug,
         ];
         let x0 = self.case.column_start();
         let probes: Vec<f64> = self

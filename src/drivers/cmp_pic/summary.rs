@@ -104,6 +104,7 @@ pub(super) fn steady(
         get(|s| s.w_cf.mean),
     );
     let phi_comp = get(|s| s.phi_comp.mean);
+    let (u_plug, phi_plug) = (get(|s| s.u_plug.mean), get(|s| s.phi_plug.mean));
     let p_upstream = get(|s| s.p_upstream.mean);
     let phi_comp_3d = if phi_comp.is_finite() {
         case.column.phi_3d(phi_comp)
@@ -143,6 +144,11 @@ pub(super) fn steady(
         phi0_measured: bed.phi0,
         phi_comp_measured: phi_comp,
         phi_comp_measured_std: get(|s| s.phi_comp.std),
+        u_plug,
+        u_plug_std: get(|s| s.u_plug.std),
+        phi_plug,
+        phi_plug_std: get(|s| s.phi_plug.std),
+        plug_records: steady.as_ref().map_or(0, |s| s.u_plug.n),
         phi0_3d: bed.phi0_3d,
         phi_comp_3d,
         phi0_eff: bed.phi0_eff,
@@ -150,6 +156,9 @@ pub(super) fn steady(
         t_steady_scaled: t_steady / time_scale(case),
         steady_settled: steady.as_ref().is_some_and(|s| s.settled),
         steady_records: steady.as_ref().map_or(0, |s| s.records),
+        t_plateau: get(|s| s.t_plateau),
+        plateau_settled: steady.as_ref().is_some_and(|s| s.plateau_settled),
+        plateau_records: steady.as_ref().map_or(0, |s| s.plateau_records),
         x_cf_final: last.x_cf,
         predictions_table1: predictions(
             case,
@@ -162,6 +171,8 @@ pub(super) fn steady(
         predictions_own_geometry: predictions(case, rho_p_own, p_upstream, bed.phi0, phi_comp),
         check_kinematics: Check::new(u_comp / v_cf, 1.0 - bed.phi0 / phi_comp),
         check_momentum: Check::new(u_comp * v_cf, pressure_force),
+        check_kinematics_plug: Check::new(u_plug / v_cf, 1.0 - bed.phi0 / phi_plug),
+        check_momentum_plug: Check::new(u_plug * v_cf, pressure_force),
         parcel_force,
         check_momentum_jump: Check::new(u_comp * v_cf, parcel_force),
         check_momentum_drive: Check::new(parcel_force, pressure_force),
