@@ -50,8 +50,32 @@ pub fn velocity_scale(p5: f64, p0: f64, length: f64, mu: f64, phi0: f64, d_p: f6
 /// T_tail/T0: θ = [(1−φ0)φc/((1−φc)φ0) · T_tail/T0 − 1] · P0/(P_r−P0).
 #[inline]
 pub fn plateau(phi0: f64, phi_comp: f64, tail_temperature_ratio: f64, p0: f64, p_r: f64) -> f64 {
-    ((1.0 - phi0) * phi_comp / ((1.0 - phi_comp) * phi0) * tail_temperature_ratio - 1.0) * p0
-        / (p_r - p0)
+    plateau_of_gas(
+        [1.0 - phi0, 1.0 - phi_comp],
+        phi0,
+        phi_comp,
+        tail_temperature_ratio,
+        p0,
+        p_r,
+    )
+}
+
+/// Eq. 23, the gas's mass balance across the front, with the porosities the gas sees
+/// `[ε0, ε_c]` kept apart from the solid fractions φ0, φc of the grains' kinematics
+/// (u/V = 1 − φ0/φc): θ = [ε0 φc/(ε_c φ0) · T_tail/T0 − 1] · P0/(P_r−P0). With ε = 1 − φ
+/// it is Eq. 24; a 2D run's gas sees the Eq. 21-mapped porosities while its discs
+/// conserve area (docs/physics.md §3.5).
+#[inline]
+pub fn plateau_of_gas(
+    porosity: [f64; 2],
+    phi0: f64,
+    phi_comp: f64,
+    tail_temperature_ratio: f64,
+    p0: f64,
+    p_r: f64,
+) -> f64 {
+    let [eps0, eps_comp] = porosity;
+    (eps0 * phi_comp / (eps_comp * phi0) * tail_temperature_ratio - 1.0) * p0 / (p_r - p0)
 }
 
 /// Eq. 24 with T_tail = T0 (isothermal gas).

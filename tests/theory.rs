@@ -128,6 +128,24 @@ fn isothermal_plateau_is_the_gas_mass_jump_across_the_front() {
     }
 }
 
+/// The gas's mass balance with its own porosities, apart from the grains' fractions (a 2D
+/// run's gas sees the Eq 21-mapped porosity; its discs conserve area): with the grains'
+/// u/V = 1 − φ0/φc and ρ ∝ P/T, ε_c (P_tail/T_tail) (V − u) = ε0 (P0/T0) V.
+#[test]
+fn plateau_of_the_gas_is_its_mass_jump_with_its_own_porosities() {
+    let (phi0, phi_comp, p0, p_r) = (0.772, 0.833, 1e5, 6.03e5);
+    let (eps0, eps_comp, heating) = (0.393, 0.329, 1.08);
+    let v = 70.0;
+    let u = v * (1.0 - phi0 / phi_comp);
+    let p_tail = eps0 * p0 * heating * v / (eps_comp * (v - u));
+    let theta = (p_tail - p0) / (p_r - p0);
+    let gas = theory::plateau_of_gas([eps0, eps_comp], phi0, phi_comp, heating, p0, p_r);
+    assert!((gas - theta).abs() < 1e-12, "{gas} against {theta}");
+    // with the grains' porosities it is Eq 24, which differs by far more than round-off here
+    let eq24 = theory::plateau(phi0, phi_comp, heating, p0, p_r);
+    assert!((eq24 - gas).abs() > 0.01, "{eq24} against {gas}");
+}
+
 #[test]
 fn velocity_scale_is_the_interstitial_darcy_velocity() {
     let c = PaperConstants::default();

@@ -319,6 +319,10 @@ pub struct CmpPicSteady {
     /// Its standard deviation over the plateau's window (–).
     #[serde(rename = "T_tail_over_T0_std")]
     pub temperature_tail_over_t0_std: f64,
+    /// Eq. 23, the gas's mass balance across the front, with the porosities the gas sees
+    /// at φ0 and φ_comp, the run's own fractions in u/V and the measured T_tail/T0: the
+    /// plateau that the measured compaction and heating imply (–).
+    pub theta_plateau_gas_balance: f64,
     /// Span-averaged pressure just upstream of the bed's surface (Pa).
     #[serde(rename = "P_upstream_steady")]
     pub p_upstream_steady: f64,
@@ -397,6 +401,8 @@ pub struct CmpPicSteady {
     /// Momentum with the plug's state: u_plug V_CF against (P_upstream − P0) / (ρ_p
     /// φ0_eff) (m²/s²).
     pub check_momentum_plug: Check,
+    /// The plateau: theta_plateau against theta_plateau_gas_balance.
+    pub check_plateau: Check,
     /// The parcels' momentum gain over the steady window, per unit of their mass per
     /// length: L dΣm u_x/dt / Σ m, the force per cross-section that accelerates them over
     /// ρ_p φ0_eff (m²/s²).

@@ -112,6 +112,16 @@ pub(super) fn steady(
         f64::NAN
     };
     let t_steady = get(|s| s.t_steady);
+    let theta_plateau = get(|s| s.theta_plateau.mean);
+    let temperature_ratio = get(|s| s.temperature_tail.mean) / case.gas.t0;
+    let theta_gas_balance = theory::plateau_of_gas(
+        [1.0 - bed.phi0_3d, 1.0 - phi_comp_3d],
+        bed.phi0,
+        phi_comp,
+        temperature_ratio,
+        p0,
+        case.p_r(),
+    );
     // the parcels' mass as φ0_eff ρ_p, with the run's own fractions in the kinematics
     let rho_p_own = rho_p * bed.phi0_eff / bed.phi0;
     // what the pressure difference across the bed gives it, per unit of its mass per length,
@@ -131,10 +141,11 @@ pub(super) fn steady(
         w_cf_phi_std: get(|s| s.w_cf_phi.std),
         w_cf_over_d_p: w_cf / case.column.d_p,
         w_cf_over_d_parcel: w_cf / bed.mean_diameter,
-        theta_plateau: get(|s| s.theta_plateau.mean),
+        theta_plateau,
         theta_plateau_std: get(|s| s.theta_plateau.std),
-        temperature_tail_over_t0: get(|s| s.temperature_tail.mean) / case.gas.t0,
+        temperature_tail_over_t0: temperature_ratio,
         temperature_tail_over_t0_std: get(|s| s.temperature_tail.std) / case.gas.t0,
+        theta_plateau_gas_balance: theta_gas_balance,
         p_upstream_steady: p_upstream,
         p_upstream_steady_std: get(|s| s.p_upstream.std),
         velocity_spike: get(|s| s.velocity_spike.mean),
@@ -173,6 +184,7 @@ pub(super) fn steady(
         check_momentum: Check::new(u_comp * v_cf, pressure_force),
         check_kinematics_plug: Check::new(u_plug / v_cf, 1.0 - bed.phi0 / phi_plug),
         check_momentum_plug: Check::new(u_plug * v_cf, pressure_force),
+        check_plateau: Check::new(theta_plateau, theta_gas_balance),
         parcel_force,
         check_momentum_jump: Check::new(u_comp * v_cf, parcel_force),
         check_momentum_drive: Check::new(parcel_force, pressure_force),
