@@ -8,8 +8,11 @@ use super::boundary::Domain;
 use super::store::Parcels;
 
 /// Parcels per task of the parallel loops: fixed, so the work split (and every result)
-/// is the same whatever the thread count.
-pub const CHUNK: usize = 512;
+/// is the same whatever the thread count. Every loop over chunks writes per-parcel values
+/// or takes a maximum, so the size only sets how evenly the threads share a bed whose
+/// compacted plug costs several times its loose part per parcel: 128 was 10 % faster
+/// than 512 on 2 threads, 64 slower (docs/performance.md, "Finer chunks").
+pub const CHUNK: usize = 128;
 
 /// A regular grid of cells over the domain, each at least `min_size` wide.
 #[derive(Clone, Debug)]
