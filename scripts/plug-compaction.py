@@ -1,0 +1,114 @@
+#!/usr/bin/env python3
+"""How far a CMP-PIC run's compacted plug is from the uniform state of the jump conditions.
+
+    scripts/plug-compaction.py MEMBER_DIR [MEMBER_DIR ...]
+
+The jump conditions behind `check_kinematics_plug` and `check_momentum_plug` (Eqs 14-15)
+relate two uniform states: the bed at rest and a plug moving as one body. This script
+measures, for each member folder (written by `shockbed run`, alone or in an ensemble):
+
+- at the last profile snapshot with a front, over the stretch [x_US + 5 d, tail] (d the
+  mean parcel diameter): the mean u_p of its first and last quarters, their relative
+  difference, and the compaction rate -phi du_p/dx from a least-squares line through u_p
+  (1/s; 0 for a plug moving as one body, which no longer compacts);
+- over the steady window's records that have a plug (`history.csv`): the slope dphi_plug/dt
+  of the plug's solid fraction (1/s).
+
+It prints one line per member and, for two or more, the mean and standard error of each.
+docs/validation.md ("Why the quick column's checks miss") quotes its output. Standard
+library only.
+"""
+
+import csv
+import json
+import math
+import sys
+from pathlib import Path
+
+
+def number(text):
+    try:
+        value = float(text)
+    except ValueError:
+        return math.nan
+    return value
+
+
+def slope(xs, ys):
+    """Least-squares slope of ys on xs."""
+    n = len(xs)
+    mx, my = sum(xs) / n, sum(ys) / n
+    sxx = sum((x - mx) ** 2 for x in xs)
+    return sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / sxx
+
+
+def member(folder):
+    summary = json.loads((folder / "summary.json").read_text())
+    with open(folder / "history.csv") as f:
+        history = [{k: number(v) for k, v in row.items()} for row in csv.DictReader(f)]
+    with open(folder / "profiles.csv") as f:
+        profiles = [{k: number(v) for k, v in row.items()} for row in csv.DictReader(f)]
+    diameter = summary["w_cf"] / summary["w_cf_over_d_parcel"]
+
+    def record_at(t):
+        return min(history, key=lambda r: abs(r["t"] - t))
+
+    times = sorted({row["t"] for row in profiles}, reverse=True)
+    t = next(t for t in times if math.isfinite(record_at(t)["x_cf_tail"]))
+    record = record_at(t)
+    low, high = record["x_us"] + 5.0 * diameter, record["x_cf_tail"]
+    stretch = [row for row in profiles if row["t"] == t and low <= row["x"] <= high]
+    xs = [row["x"] for row in stretch]
+    u = [row["u_p"] for row in stretch]
+    phi = [row["phi"] for row in stretch]
+    quarter = 0.25 * (high - low)
+
+    def mean_where(values, keep):
+        kept = [v for x, v in zip(xs, values) if keep(x)]
+        return sum(kept) / len(kept)
+
+    first = mean_where(u, lambda x: x < low + quarter)
+    last = mean_where(u, lambda x: x > high - quarter)
+    rate = -sum(phi) / len(phi) * slope(xs, u)
+    # history.csv has had the plug's columns since format version 6
+    window = [
+        r
+        for r in history
+        if r["t"] >= summary["t_steady"] and math.isfinite(r.get("phi_plug", math.nan))
+    ]
+    phi_rate = (
+        slope([r["t"] for r in window], [r["phi_plug"] for r in window])
+        if len(window) > 1
+        else math.nan
+    )
+    return {
+        "t (ms)": 1e3 * t,
+        "plug length (m)": high - low,
+        "u_p first quarter (m/s)": first,
+        "u_p last quarter (m/s)": last,
+        "u_p drop": last / first - 1.0,
+        "-phi du_p/dx (1/s)": rate,
+        "dphi_plug/dt (1/s)": phi_rate,
+    }
+
+
+def main():
+    if len(sys.argv) < 2:
+        sys.exit(__doc__)
+    rows = []
+    for name in sys.argv[1:]:
+        row = member(Path(name))
+        rows.append(row)
+        print(name + ": " + ", ".join(f"{k} {v:.4g}" for k, v in row.items()))
+    if len(rows) > 1:
+        n = len(rows)
+        print(f"mean ± standard error over {n} members:")
+        for key in rows[0]:
+            values = [r[key] for r in rows]
+            mean = sum(values) / n
+            spread = math.sqrt(sum((v - mean) ** 2 for v in values) / (n - 1))
+            print(f"  {key}: {mean:.4g} ± {spread / math.sqrt(n):.2g}")
+
+
+if __name__ == "__main__":
+    main()
