@@ -748,10 +748,15 @@ impl<const D: usize> CoupledSimulation<D> {
         self.gas.step(dt).map_err(StepError::Gas)?;
         let deposit_start = Instant::now();
         self.count_nozzling(dt);
-        let kicked = self.kick_pressure_change(dt);
+        let hand_back = self.kick_pressure_change(dt);
         // (1) of the next step: deposit at t^{n+1}
         let eps = self.deposit();
-        let result = kicked.and(self.gas.set_porosity(eps).map_err(StepError::Gas));
+        let result = if hand_back {
+            self.gas.set_porosity_adding_energy(eps, &self.work_deposit)
+        } else {
+            self.gas.set_porosity(eps)
+        }
+        .map_err(StepError::Gas);
         self.timing.gas += (deposit_start - gas_start).as_secs_f64();
         self.timing.coupling +=
             (gas_start - exchange_start).as_secs_f64() + deposit_start.elapsed().as_secs_f64();
@@ -992,17 +997,18 @@ impl<const D: usize> CoupledSimulation<D> {
     /// the step: Δt times the face form of P̄ − Pⁿ (in `pressure_start`) with εⁿ and the
     /// stencils and mass of tⁿ (whose support is εⁿ's, so no face force is lost). The pair
     /// then cancels as the gas took it, stage by stage; conservative only (the end term
-    /// counts in either scheme).
-    fn kick_pressure_change(&mut self, dt: f64) -> Result<(), StepError> {
+    /// counts in either scheme). Returns whether `work_deposit` holds energy for the gas
+    /// (the `"flux"` nozzling's pressure work, handed back with the next porosity).
+    fn kick_pressure_change(&mut self, dt: f64) -> bool {
         if !self.options.pressure_gradient {
-            return Ok(());
+            return false;
         }
         let ends = self.pressure_fields(Pressure::Change);
         for k in 0..D {
             self.momentum.solid_through_ends[k] += ends[k] * dt;
         }
         if !self.options.conservative {
-            return Ok(());
+            return false;
         }
         debug_assert!(
             self.frozen_ids == self.dem.parcels.id,
@@ -1042,11 +1048,8 @@ impl<const D: usize> CoupledSimulation<D> {
             // the "flux" nozzling hands this work back too, at once
             let to_density = 1.0 / (self.gas.grid().cell_volume() * self.depth);
             self.transfers.nozzling += self.hand_back_work(to_density) / to_density;
-            self.gas
-                .add_energy(&self.work_deposit)
-                .map_err(StepError::Gas)?;
         }
-        Ok(())
+        flux
     }
 
     /// The state of the run for a checkpoint, at a gas-step boundary (after

@@ -252,14 +252,18 @@ impl<const D: usize> Solver<D> {
         self.set_porosity(eps)
     }
 
-    /// Adds `density` (J/m³, interior of a stored-cell array) to the cells' energy ερE,
-    /// keeping their mass and momentum, and recomputes the primitives: energy the coupling
-    /// hands over between steps.
-    pub fn add_energy(&mut self, density: &[f64]) -> Result<(), NonPhysical> {
+    /// [`Solver::set_porosity`] after adding `density` (J/m³, interior of a stored-cell
+    /// array) to the cells' energy ερE, keeping their mass and momentum: energy the coupling
+    /// hands over between steps, with one primitive recovery for both.
+    pub fn set_porosity_adding_energy(
+        &mut self,
+        eps: Vec<f64>,
+        density: &[f64],
+    ) -> Result<(), NonPhysical> {
         for c in self.grid.interior_indices() {
             self.state.energy[c] += density[c];
         }
-        self.refresh_primitives()
+        self.set_porosity(eps)
     }
 
     /// The interphase sources, created (zero) on first use; they act in every later stage.
