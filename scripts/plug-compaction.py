@@ -12,26 +12,21 @@ measures, for each member folder (written by `shockbed run`, alone or in an ense
   difference, and the compaction rate -phi du_p/dx from a least-squares line through u_p
   (1/s; 0 for a plug moving as one body, which no longer compacts);
 - over the steady window's records that have a plug (`history.csv`): the slope dphi_plug/dt
-  of the plug's solid fraction (1/s).
+  of the plug's solid fraction (1/s), and the share of the steady kinematics that a plug
+  compacting at that rate accounts for, L dphi_plug/dt / (phi_plug V_CF (1 - phi0/phi_plug)),
+  with L the mean of x_tail - x_US (an order of magnitude, from a two-state picture).
 
 It prints one line per member and, for two or more, the mean and standard error of each.
 docs/validation.md ("Why the quick column's checks miss") quotes its output. Standard
 library only.
 """
 
-import csv
 import json
 import math
 import sys
 from pathlib import Path
 
-
-def number(text):
-    try:
-        value = float(text)
-    except ValueError:
-        return math.nan
-    return value
+from member_files import mean_and_stderr, rows_of
 
 
 def slope(xs, ys):
@@ -44,10 +39,8 @@ def slope(xs, ys):
 
 def member(folder):
     summary = json.loads((folder / "summary.json").read_text())
-    with open(folder / "history.csv") as f:
-        history = [{k: number(v) for k, v in row.items()} for row in csv.DictReader(f)]
-    with open(folder / "profiles.csv") as f:
-        profiles = [{k: number(v) for k, v in row.items()} for row in csv.DictReader(f)]
+    history = rows_of(folder / "history.csv")
+    profiles = rows_of(folder / "profiles.csv")
     diameter = summary["w_cf"] / summary["w_cf_over_d_parcel"]
 
     def record_at(t):
@@ -76,11 +69,14 @@ def member(folder):
         for r in history
         if r["t"] >= summary["t_steady"] and math.isfinite(r.get("phi_plug", math.nan))
     ]
-    phi_rate = (
-        slope([r["t"] for r in window], [r["phi_plug"] for r in window])
-        if len(window) > 1
-        else math.nan
-    )
+    if len(window) > 1:
+        phi_rate = slope([r["t"] for r in window], [r["phi_plug"] for r in window])
+        length = sum(r["x_cf_tail"] - r["x_us"] for r in window) / len(window)
+        phi_plug = sum(r["phi_plug"] for r in window) / len(window)
+        steady = 1.0 - summary["phi0_measured"] / phi_plug
+        share = length * phi_rate / (phi_plug * summary["V_CF"]) / steady
+    else:
+        phi_rate = share = math.nan
     return {
         "t (ms)": 1e3 * t,
         "plug length (m)": high - low,
@@ -89,6 +85,7 @@ def member(folder):
         "u_p drop": last / first - 1.0,
         "-phi du_p/dx (1/s)": rate,
         "dphi_plug/dt (1/s)": phi_rate,
+        "accumulation share": share,
     }
 
 
@@ -101,13 +98,10 @@ def main():
         rows.append(row)
         print(name + ": " + ", ".join(f"{k} {v:.4g}" for k, v in row.items()))
     if len(rows) > 1:
-        n = len(rows)
-        print(f"mean ± standard error over {n} members:")
+        print(f"mean ± standard error over {len(rows)} members:")
         for key in rows[0]:
-            values = [r[key] for r in rows]
-            mean = sum(values) / n
-            spread = math.sqrt(sum((v - mean) ** 2 for v in values) / (n - 1))
-            print(f"  {key}: {mean:.4g} ± {spread / math.sqrt(n):.2g}")
+            mean, stderr = mean_and_stderr([r[key] for r in rows])
+            print(f"  {key}: {mean:.4g} ± {stderr:.2g}")
 
 
 if __name__ == "__main__":

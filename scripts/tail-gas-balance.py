@@ -23,26 +23,15 @@ snapshot time. docs/validation.md ("The 3D plateau, traced") quotes its output. 
 library only.
 """
 
-import csv
 import json
 import math
 import sys
 from collections import defaultdict
 from pathlib import Path
 
+from member_files import mean_and_stderr, rows_of
+
 P0, T0 = 1.0e5, 298.0
-
-
-def number(text):
-    try:
-        return float(text)
-    except ValueError:
-        return math.nan
-
-
-def rows_of(path):
-    with open(path) as f:
-        return [{k: number(v) for k, v in row.items()} for row in csv.DictReader(f)]
 
 
 def member(folder):
@@ -101,14 +90,11 @@ def main():
             by_time["last" if t == max(snapshots) else f"{t} ms"].append(values)
     print("mean ± standard error over the members with a front and a plug at each time:")
     for t, members in sorted(by_time.items()):
-        n = len(members)
         cells = []
         for key in members[0]:
-            values = [m[key] for m in members]
-            mean = sum(values) / n
-            spread = math.sqrt(sum((x - mean) ** 2 for x in values) / (n - 1)) if n > 1 else 0
-            cells.append(f"{key} {mean:.4f} ± {spread / math.sqrt(n):.4f}")
-        print(f"  {t} (n={n}): " + ", ".join(cells))
+            mean, stderr = mean_and_stderr([m[key] for m in members])
+            cells.append(f"{key} {mean:.4f} ± {stderr:.4f}")
+        print(f"  {t} (n={len(members)}): " + ", ".join(cells))
 
 
 if __name__ == "__main__":

@@ -1045,7 +1045,7 @@ impl<const D: usize> CoupledSimulation<D> {
         }
         self.transfers.pressure_work += work;
         if flux {
-            // the "flux" nozzling hands this work back too, at once
+            // the "flux" nozzling hands this work back too, with the next porosity (`step`)
             let to_density = 1.0 / (self.gas.grid().cell_volume() * self.depth);
             self.transfers.nozzling += self.hand_back_work(to_density) / to_density;
         }

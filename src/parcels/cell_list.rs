@@ -9,9 +9,11 @@ use super::store::Parcels;
 
 /// Parcels per task of the parallel loops: fixed, so the work split (and every result)
 /// is the same whatever the thread count. Every loop over chunks writes per-parcel values
-/// or takes a maximum, so the size only sets how evenly the threads share a bed whose
-/// compacted plug costs several times its loose part per parcel: 128 was 10 % faster
-/// than 512 on 2 threads, 64 slower (docs/performance.md, "Finer chunks").
+/// or takes a maximum (the sum of the speeds is only tested for being finite), so the size
+/// only sets how evenly the threads share a bed whose compacted plug costs several times
+/// its loose part per parcel: on the 3D quick case 128 was 10 % faster than 512 on 2
+/// threads and 64 slower; the full-size 2D run did not change (docs/performance.md,
+/// "Finer chunks").
 pub const CHUNK: usize = 128;
 
 /// A regular grid of cells over the domain, each at least `min_size` wide.
