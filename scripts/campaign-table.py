@@ -1,0 +1,101 @@
+#!/usr/bin/env python3
+"""The Markdown table of docs/reproduction.md from a campaign's aggregates, and how many of
+each row's members settled.
+
+Usage: scripts/campaign-table.py CAMPAIGN_DIR
+
+CAMPAIGN_DIR is a `shockbed sweep --model cmp-pic` folder (its table1.csv and members'
+summary.json). Each cell is mean ± standard error over the members that have the value,
+with (n = …) where fewer than all of them do, then the theory in brackets: Table 1's
+inputs, the measured fractions ("meas"), the run's own geometry ("own"). Standard library
+only.
+"""
+
+import csv
+import json
+import math
+import os
+import sys
+
+from member_files import number
+
+
+def cell(row, key, members, digits, sign=False, scale=1.0):
+    """mean ± standard error of `key` in a table1.csv row, times `scale`; '–' where no
+    member has it."""
+    n = int(number(row.get(key + "_n", "0")) or 0)
+    if n == 0:
+        return "–"
+    mean = number(row[key + "_mean"]) * scale
+    error = number(row[key + "_stderr"]) * scale
+    text = f"{mean:+.{digits}f}" if sign else f"{mean:.{digits}f}"
+    if n > 1 and not math.isnan(error):
+        text += f" ± {error:.{digits}f}"
+    if n < members:
+        text += f" (n={n})"
+    return text
+
+
+def plain(row, key, digits):
+    """A theory column of table1.csv (one value per row)."""
+    value = number(row[key])
+    return "–" if math.isnan(value) else f"{value:.{digits}f}"
+
+
+def settled(directory, case, key):
+    """'k of n': how many of the row's finished members have `key` true."""
+    row_dir = os.path.join(directory, case)
+    if not os.path.isdir(row_dir):
+        return "–"
+    flags = []
+    for member in sorted(os.listdir(row_dir)):
+        path = os.path.join(row_dir, member, "summary.json")
+        if os.path.isfile(path):
+            with open(path) as f:
+                flags.append(bool(json.load(f).get(key)))
+    return f"{sum(flags)} of {len(flags)}"
+
+
+def main():
+    if len(sys.argv) != 2:
+        sys.exit(__doc__)
+    directory = sys.argv[1]
+    with open(os.path.join(directory, "table1.csv")) as f:
+        rows = list(csv.DictReader(f))
+    print(
+        "| row | φ_comp 3D (T1) | u_comp m/s (Eq14 T1 / meas / own) "
+        "| V_CF m/s (Eq15 T1 / meas / own) | w_CF mm "
+        "| θ_plateau (Eq24 iso / non-iso T1; single-phase) | P_up bar (P_r T1; P5) "
+        "| velocity spike | T spike | kinematics err | momentum err "
+        "| steady / plateau settled |"
+    )
+    print("|" + "---|" * 12)
+    for r in rows:
+        n = int(number(r["members"]))
+        columns = [
+            r["case"],
+            f"{cell(r, 'phi_comp_3d', n, 3)} ({plain(r, 'phi_comp_table1', 3)})",
+            f"{cell(r, 'u_comp', n, 2)} ({plain(r, 'u_comp_eq14_table1', 1)} / "
+            f"{cell(r, 'predictions_measured.u_comp_eq14', n, 1)} / "
+            f"{cell(r, 'predictions_own_geometry.u_comp_eq14', n, 1)})",
+            f"{cell(r, 'V_CF', n, 1)} ({plain(r, 'V_CF_eq15_table1', 1)} / "
+            f"{cell(r, 'predictions_measured.V_CF_eq15', n, 1)} / "
+            f"{cell(r, 'predictions_own_geometry.V_CF_eq15', n, 1)})",
+            cell(r, "w_cf", n, 1, scale=1e3),
+            f"{cell(r, 'theta_plateau', n, 3)} ({plain(r, 'theta_plateau_eq24_iso_table1', 3)} / "
+            f"{plain(r, 'theta_plateau_eq24_noniso_table1', 3)}; "
+            f"{plain(r, 'theta_plateau_single_phase', 3)})",
+            f"{cell(r, 'P_upstream_steady', n, 2, scale=1e-5)} ({number(r['P_r_table1']) / 1e5:.2f}; "
+            f"{number(r['P5_eq16']) / 1e5:.2f})",
+            cell(r, "velocity_spike", n, 3),
+            cell(r, "temperature_spike", n, 4),
+            cell(r, "check_kinematics.rel_error", n, 3, sign=True),
+            cell(r, "check_momentum.rel_error", n, 3, sign=True),
+            f"{settled(directory, r['case'], 'steady_settled')} / "
+            f"{settled(directory, r['case'], 'plateau_settled')}",
+        ]
+        print("| " + " | ".join(columns) + " |")
+
+
+if __name__ == "__main__":
+    main()
