@@ -263,7 +263,7 @@ pub struct Time {
     /// End of the run (s).
     pub t_end: f64,
     /// Shock tube: also stop when the compaction front's head is this close to the
-    /// downstream wall (m); 0 disables.
+    /// downstream wall (m), once the shock's gas has reached the head; 0 disables.
     pub stop_margin: f64,
     /// Exactly this many gas steps instead of `t_end` (tests, benchmarks).
     #[serde(skip_serializing_if = "Option::is_none")]

@@ -54,6 +54,14 @@ impl Profile {
         field[i] * (1.0 - f) + field[i + 1] * f
     }
 
+    /// Whether the shock's gas has reached `x`: the pressure there exceeds P0 by
+    /// [`GAS_ARRIVAL`]. A compaction front is driven by the gas that infiltrates ahead of
+    /// it, so a front head the gas has not reached is the bed's own motion (a jammed bed
+    /// relaxing at the far end), not the front the run stops on.
+    pub fn gas_has_reached(&self, x: f64, p0: f64) -> bool {
+        x.is_finite() && self.at(&self.gas.p, x) > p0 * (1.0 + GAS_ARRIVAL)
+    }
+
     /// Mean of `field` over the centres in [a, b]; NaN when none lies there.
     fn mean_over(&self, field: &[f64], a: f64, b: f64) -> f64 {
         let (sum, count) = self
@@ -131,6 +139,12 @@ pub struct FrontSettings {
     /// A parcel velocity below this (m/s) means no compaction yet (the packing rattles).
     pub velocity_floor: f64,
 }
+
+/// The relative pressure rise over P0 that marks where the shock's gas has arrived
+/// ([`Profile::gas_has_reached`]). Far above round-off, far below the rise at a front's
+/// head: 1.5e-3 or more in the densest 3D quick runs that reach the stop margin (φ0 = 0.6),
+/// where a jammed bed relaxing at the far end (φ0 = 0.65) lowers P by 1.5e-2.
+pub const GAS_ARRIVAL: f64 = 1e-6;
 
 /// Length of the window behind the front's tail where u_comp and φ_comp are measured, in
 /// mean parcel diameters.
@@ -573,6 +587,28 @@ mod tests {
                 x,
             },
         }
+    }
+
+    /// The gas has reached a point where P exceeds P0 by more than GAS_ARRIVAL, not where
+    /// it is at or below P0 (a bed relaxing ahead of the gas lowers it), nor at no point.
+    #[test]
+    fn gas_arrival_needs_a_pressure_rise() {
+        let mut profile = bed(0.05, 7e-3, 9.0, 0.62, 0.0);
+        let p0 = SETTINGS.p0;
+        // the shock's gas up to 60 mm, P0 beyond it, a dip below P0 at the far end
+        for (p, &x) in profile.gas.p.iter_mut().zip(&profile.gas.x) {
+            *p = if x < 0.06 {
+                2.0 * p0
+            } else if x < 0.09 {
+                p0 * (1.0 + 0.5 * GAS_ARRIVAL)
+            } else {
+                0.98 * p0
+            };
+        }
+        assert!(profile.gas_has_reached(0.04, p0));
+        assert!(!profile.gas_has_reached(0.07, p0));
+        assert!(!profile.gas_has_reached(0.095, p0));
+        assert!(!profile.gas_has_reached(f64::NAN, p0));
     }
 
     /// The fit recovers the front of Eq. 17 where it was put, and u_comp and φ_comp are

@@ -215,11 +215,9 @@ impl Context<'_> {
         Ok(front)
     }
 
-    fn record<const D: usize>(
-        &self,
-        sim: &CoupledSimulation<D>,
-        out: &mut Outputs,
-    ) -> Result<Front> {
+    /// Writes the record of now; returns the head of the front the shock's gas drives (NaN
+    /// where there is none, or where the gas has not reached the fitted head).
+    fn record<const D: usize>(&self, sim: &CoupledSimulation<D>, out: &mut Outputs) -> Result<f64> {
         let profile = Profile::of(sim);
         let front = Front::of(&profile, &self.settings);
         let t = sim.time();
@@ -277,7 +275,11 @@ impl Context<'_> {
             parcel_momentum: parcels,
         });
         out.probe_pressures.push(probes);
-        Ok(front)
+        Ok(if profile.gas_has_reached(front.x_head, self.settings.p0) {
+            front.x_head
+        } else {
+            f64::NAN
+        })
     }
 }
 
@@ -326,7 +328,8 @@ struct Observer<'a, const D: usize> {
     /// The loop state a fresh run or the checkpoint started from.
     start: DriverState,
     checkpoint: PathBuf,
-    /// Stop when the front head comes within `time.stop_margin` of the downstream end.
+    /// Stop when the front head comes within `time.stop_margin` of the downstream end (a
+    /// head the shock's gas has reached: [`Profile::gas_has_reached`]).
     wall: Option<f64>,
     stopped_by_front: bool,
     final_front: Option<Front>,
@@ -396,8 +399,8 @@ impl<const D: usize> run_loop::Observer<CoupledSimulation<D>> for Observer<'_, D
     }
 
     fn record(&mut self, sim: &CoupledSimulation<D>) -> Result<Control> {
-        let front = self.context.record(sim, &mut self.out)?;
-        if self.wall.is_some_and(|wall| front.x_head >= wall) {
+        let head = self.context.record(sim, &mut self.out)?;
+        if self.wall.is_some_and(|wall| head >= wall) {
             self.stopped_by_front = true;
             return Ok(Control::Stop);
         }
