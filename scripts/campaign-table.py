@@ -4,20 +4,19 @@ each row's members settled.
 
 Usage: scripts/campaign-table.py CAMPAIGN_DIR
 
-CAMPAIGN_DIR is a `shockbed sweep --model cmp-pic` folder (its table1.csv and members'
-summary.json). Each cell is mean ± standard error over the members that have the value,
+CAMPAIGN_DIR is a `shockbed sweep --model cmp-pic` folder (its table1.csv and
+members.csv). Each cell is mean ± standard error over the members that have the value,
 with (n = …) where fewer than all of them do, then the theory in brackets: Table 1's
 inputs, the measured fractions ("meas"), the run's own geometry ("own"). Standard library
 only.
 """
 
 import csv
-import json
 import math
 import os
 import sys
 
-from member_files import number
+from member_files import number, rows_of
 
 
 def cell(row, key, members, digits, sign=False, scale=1.0):
@@ -42,18 +41,21 @@ def plain(row, key, digits):
     return "–" if math.isnan(value) else f"{value:.{digits}f}"
 
 
-def settled(directory, case, key):
-    """'k of n': how many of the row's finished members have `key` true."""
-    row_dir = os.path.join(directory, case)
-    if not os.path.isdir(row_dir):
-        return "–"
-    flags = []
-    for member in sorted(os.listdir(row_dir)):
-        path = os.path.join(row_dir, member, "summary.json")
-        if os.path.isfile(path):
-            with open(path) as f:
-                flags.append(bool(json.load(f).get(key)))
-    return f"{sum(flags)} of {len(flags)}"
+def settled_counts(directory):
+    """Per row, 'k of n / k of n': the finished members (members.csv) whose front and
+    whose plateau settled; an empty dict where the folder has no members.csv."""
+    path = os.path.join(directory, "members.csv")
+    if not os.path.isfile(path):
+        return {}
+    counts = {}
+    for m in rows_of(path, keep=("row",)):
+        steady, plateau, n = counts.get(m["row"], (0, 0, 0))
+        counts[m["row"]] = (
+            steady + (m["steady_settled"] == 1),
+            plateau + (m["plateau_settled"] == 1),
+            n + 1,
+        )
+    return {row: f"{s} of {n} / {p} of {n}" for row, (s, p, n) in counts.items()}
 
 
 def main():
@@ -62,6 +64,7 @@ def main():
     directory = sys.argv[1]
     with open(os.path.join(directory, "table1.csv")) as f:
         rows = list(csv.DictReader(f))
+    settled = settled_counts(directory)
     print(
         "| row | φ_comp 3D (T1) | u_comp m/s (Eq14 T1 / meas / own) "
         "| V_CF m/s (Eq15 T1 / meas / own) | w_CF mm "
@@ -91,8 +94,7 @@ def main():
             cell(r, "temperature_spike", n, 4),
             cell(r, "check_kinematics.rel_error", n, 3, sign=True),
             cell(r, "check_momentum.rel_error", n, 3, sign=True),
-            f"{settled(directory, r['case'], 'steady_settled')} / "
-            f"{settled(directory, r['case'], 'plateau_settled')}",
+            settled.get(r["case"], "– / –"),
         ]
         print("| " + " | ".join(columns) + " |")
 

@@ -13,10 +13,14 @@ def number(text):
         return math.nan
 
 
-def rows_of(path):
-    """The CSV file's rows as dicts of floats, keyed by the header."""
+def rows_of(path, keep=()):
+    """The CSV file's rows as dicts of floats, keyed by the header; the columns named in
+    `keep` stay text."""
     with open(path) as f:
-        return [{k: number(v) for k, v in row.items()} for row in csv.DictReader(f)]
+        return [
+            {k: v if k in keep else number(v) for k, v in row.items()}
+            for row in csv.DictReader(f)
+        ]
 
 
 def mean_and_stderr(values):

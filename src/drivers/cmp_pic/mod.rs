@@ -215,9 +215,13 @@ impl Context<'_> {
         Ok(front)
     }
 
-    /// Writes the record of now; returns the head of the front the shock's gas drives (NaN
-    /// where there is none, or where the gas has not reached the fitted head).
-    fn record<const D: usize>(&self, sim: &CoupledSimulation<D>, out: &mut Outputs) -> Result<f64> {
+    /// Writes the record of now; returns the head of the front the shock's gas drives (none
+    /// where no front is fitted, or where the gas has not reached its head).
+    fn record<const D: usize>(
+        &self,
+        sim: &CoupledSimulation<D>,
+        out: &mut Outputs,
+    ) -> Result<Option<f64>> {
         let profile = Profile::of(sim);
         let front = Front::of(&profile, &self.settings);
         let t = sim.time();
@@ -275,11 +279,9 @@ impl Context<'_> {
             parcel_momentum: parcels,
         });
         out.probe_pressures.push(probes);
-        Ok(if profile.gas_has_reached(front.x_head, self.settings.p0) {
-            front.x_head
-        } else {
-            f64::NAN
-        })
+        Ok(profile
+            .gas_has_reached(front.x_head, self.settings.p0)
+            .then_some(front.x_head))
     }
 }
 
@@ -400,7 +402,9 @@ impl<const D: usize> run_loop::Observer<CoupledSimulation<D>> for Observer<'_, D
 
     fn record(&mut self, sim: &CoupledSimulation<D>) -> Result<Control> {
         let head = self.context.record(sim, &mut self.out)?;
-        if self.wall.is_some_and(|wall| head >= wall) {
+        if let (Some(wall), Some(head)) = (self.wall, head)
+            && head >= wall
+        {
             self.stopped_by_front = true;
             return Ok(Control::Stop);
         }
