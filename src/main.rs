@@ -146,7 +146,8 @@ enum Command {
 /// The campaign options of `shockbed sweep` (`--model cmp-pic`).
 #[derive(Args)]
 struct CampaignArgs {
-    /// cmp-pic: packings per row (seeds initial.seed … initial.seed + N − 1).
+    /// cmp-pic: packings per row (seeds initial.seed … initial.seed + N − 1); with
+    /// --restart DIR, the campaign's new N (finished members are kept).
     #[arg(long, value_name = "N")]
     realizations: Option<usize>,
     /// cmp-pic: quick (cmp-pic/<row>-quick, the 0.1 m column) or full (cmp-pic/<row>;
@@ -164,7 +165,7 @@ struct CampaignArgs {
     #[arg(long, value_name = "K")]
     member: Option<usize>,
     /// cmp-pic: continue the campaign in DIR (its campaign.json gives the plan).
-    #[arg(long, value_name = "DIR", conflicts_with_all = ["model", "realizations", "size", "dimension", "rows", "out", "collect"])]
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["model", "size", "dimension", "rows", "out", "collect"])]
     restart: Option<PathBuf>,
     /// cmp-pic: build the aggregates of the campaign in DIR from its member folders.
     #[arg(long, value_name = "DIR", conflicts_with_all = ["model", "realizations", "size", "dimension", "rows", "out", "member"])]
@@ -473,7 +474,11 @@ fn campaign_command(
                 ))
                 .into());
             }
-            (campaign::read_plan(dir, "--restart")?, dir.clone())
+            let plan = match args.realizations {
+                Some(n) => campaign::resize(dir, n)?,
+                None => campaign::read_plan(dir, "--restart")?,
+            };
+            (plan, dir.clone())
         }
         (None, Some(model)) => {
             sweep::check_model(model, over)?;

@@ -1,6 +1,7 @@
 //! CMP-PIC campaigns (`shockbed sweep --model cmp-pic --over table1`): Table 1 rows × N
 //! packings on a tiny shock tube. A campaign run again (or with `--restart`) never re-runs
-//! a finished member and continues an interrupted one from its checkpoint; running every
+//! a finished member and continues an interrupted one from its checkpoint, and `--restart
+//! DIR --realizations N` resizes it without re-running a member; running every
 //! member alone (`--member K`) and collecting (`--collect`) gives the sweep's aggregates;
 //! the aggregates are the statistics of the members' summaries.
 
@@ -148,11 +149,44 @@ fn a_campaign_run_again_skips_finished_members_and_continues_interrupted_ones() 
     assert_eq!(read(&member(2).join("profiles.csv")), profiles[2]);
     assert_eq!(read(&out.join("table1.csv")), table);
 
-    // another plan in the same folder is refused
+    // another plan in the same folder is refused; one that differs only in N is pointed
+    // at --restart DIR --realizations N
     let mut other = campaign_args(&out);
     let n = other.iter().position(|a| a == "--realizations").unwrap();
     other[n + 1] = "3".into();
     refused(&other, "holds a campaign of another plan");
+    refused(&other, "--realizations 3`");
+
+    // shrunk to one packing a row: the aggregates are over seed 1 only, the seed-2
+    // folders stay on disk, and no member runs
+    let dir = out.to_str().unwrap();
+    succeeds(&["sweep", "--restart", dir, "--realizations", "1", "--quiet"]);
+    let shrunk = json_file(&out.join("campaign.json"));
+    assert_eq!(shrunk["realizations"], json!(1));
+    assert_eq!(shrunk["members"].as_array().unwrap().len(), 2);
+    assert_eq!(shrunk["members"][1]["folder"], "C-2.04-0.6/seed-1");
+    assert_eq!(read(&out.join("members.csv")).lines().count(), 1 + 2);
+    assert_eq!(
+        json_file(&out.join("C-2.04-0.6/ensemble.json"))["finished"],
+        json!(1)
+    );
+    assert!(member(3).join("summary.json").is_file());
+    assert_eq!(read(&member(0).join("summary.json")), summary0);
+
+    // grown back to two: the same members, none run again, the same aggregates
+    succeeds(&["sweep", "--restart", dir, "--realizations", "2", "--quiet"]);
+    assert_eq!(
+        json_file(&out.join("campaign.json"))["members"],
+        manifest["members"]
+    );
+    assert!(marker.is_file());
+    assert_eq!(read(&member(0).join("summary.json")), summary0);
+    assert_eq!(read(&member(3).join("profiles.csv")), profiles[3]);
+    assert_eq!(read(&out.join("table1.csv")), table);
+    refused(
+        &["sweep", "--restart", dir, "--realizations", "0"],
+        "--realizations 0: must be at least 1",
+    );
 }
 
 #[test]

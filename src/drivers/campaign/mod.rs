@@ -223,15 +223,41 @@ pub fn read_plan(dir: &Path, flag: &str) -> Result<Plan> {
     Ok(manifest.plan)
 }
 
+/// `sweep --restart DIR --realizations N`: the campaign in `dir` with N packings a row.
+/// Its members keep their seeds and folders whatever N is, so growing it runs only the new
+/// members and shrinking it leaves the dropped members' folders on disk, outside the plan
+/// and its aggregates (growing it again takes them back). The member indices of
+/// `--member K` follow the new N.
+pub fn resize(dir: &Path, realizations: usize) -> Result<Plan> {
+    let mut plan = read_plan(dir, "--restart")?;
+    plan.realizations = realizations;
+    let members = plan.members(dir)?;
+    write_manifest(&plan, dir, &members)?;
+    Ok(plan)
+}
+
 /// Writes the plan into `dir`, or checks that the campaign already there has the same one.
 fn prepare(plan: &Plan, dir: &Path, members: &[CampaignMember]) -> Result<()> {
     if dir.join(MANIFEST).is_file() {
         let old = read_plan(dir, "--out")?;
         if old != *plan {
+            let only_n = Plan {
+                realizations: plan.realizations,
+                ..old.clone()
+            };
+            let resize = if only_n == *plan {
+                format!(
+                    ", change its N with `shockbed sweep --restart {} --realizations {}`",
+                    dir.display(),
+                    plan.realizations
+                )
+            } else {
+                String::new()
+            };
             return Err(CaseError::Argument(format!(
                 "--out {dir}: holds a campaign of another plan (rows {}, --realizations {}, \
                  --size {:?}, --dimension {}, --set {:?}); continue it with `shockbed sweep \
-                 --restart {dir}` or choose another folder",
+                 --restart {dir}`{resize} or choose another folder",
                 old.rows.join(","),
                 old.realizations,
                 old.size,
@@ -242,6 +268,11 @@ fn prepare(plan: &Plan, dir: &Path, members: &[CampaignMember]) -> Result<()> {
             .into());
         }
     }
+    write_manifest(plan, dir, members)
+}
+
+/// The row folders with their `case.toml`, and `campaign.json`.
+fn write_manifest(plan: &Plan, dir: &Path, members: &[CampaignMember]) -> Result<()> {
     output::create_output_dir(dir)?;
     for (row, case, _) in plan.row_cases()? {
         output::create_dir(&dir.join(&row))?;
