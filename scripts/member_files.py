@@ -23,6 +23,14 @@ def rows_of(path, keep=()):
         ]
 
 
+def slope(xs, ys):
+    """Least-squares slope of ys on xs."""
+    n = len(xs)
+    mx, my = sum(xs) / n, sum(ys) / n
+    sxx = sum((x - mx) ** 2 for x in xs)
+    return sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / sxx
+
+
 def mean_and_stderr(values):
     """Mean and standard error of the mean (NaN error for a single value)."""
     n = len(values)

@@ -9,7 +9,8 @@ steady window, which starts where the fitted centre moves at a constant speed. O
 column whose plug is still compacting that window holds the young plug of the first
 records. This script recomputes both checks from each member's `history.csv` with the
 window starting at T0 instead (or at the run's own start, if later), by the code's rule
-otherwise: the records with a fitted front whose head lies within 0.75 of the column,
+otherwise: the records with a fitted front whose head lies within 0.75 of the column
+(`STEADY_FRACTION` in src/drivers/cmp_pic/mod.rs),
 V_CF a least-squares line through x_CF, u_plug and phi_plug the means over the records
 that have a plug, P_upstream the mean over the window;
 
@@ -28,15 +29,7 @@ import sys
 import tomllib
 from pathlib import Path
 
-from member_files import mean_and_stderr, rows_of
-
-
-def slope(xs, ys):
-    """Least-squares slope of ys on xs."""
-    n = len(xs)
-    mx, my = sum(xs) / n, sum(ys) / n
-    sxx = sum((x - mx) ** 2 for x in xs)
-    return sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / sxx
+from member_files import mean_and_stderr, rows_of, slope
 
 
 def checks(folder, t0):
@@ -45,6 +38,9 @@ def checks(folder, t0):
     case = tomllib.loads((folder / "case.toml").read_text())
     column = case["column"]
     head_limit = column["upstream"] + 0.75 * column["length"]
+    # t_steady is null where the front never settled; the run then used its last half
+    if summary.get("t_steady") is None:
+        return math.nan, math.nan
     start = max(t0, summary["t_steady"])
     window = [
         r
@@ -77,10 +73,14 @@ def main(argv):
         if k == 0:
             for m, (kin, mom) in zip(members, values):
                 print(f"{m.name}: kinematics {100 * kin:+.2f} %, momentum {100 * mom:+.2f} %")
-        kin = mean_and_stderr([v[0] for v in values if math.isfinite(v[0])])
-        mom = mean_and_stderr([v[1] for v in values if math.isfinite(v[1])])
+        finite = [v for v in values if math.isfinite(v[0]) and math.isfinite(v[1])]
+        if not finite:
+            print(f"from {1e3 * t0:.1f} ms: no member has a window there")
+            continue
+        kin = mean_and_stderr([v[0] for v in finite])
+        mom = mean_and_stderr([v[1] for v in finite])
         print(
-            f"from {1e3 * t0:.1f} ms (n={len(members)}): kinematics {100 * kin[0]:+.2f} ± "
+            f"from {1e3 * t0:.1f} ms (n={len(finite)}): kinematics {100 * kin[0]:+.2f} ± "
             f"{100 * kin[1]:.2f} %, momentum {100 * mom[0]:+.2f} ± {100 * mom[1]:.2f} %"
         )
 

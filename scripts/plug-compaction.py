@@ -26,15 +26,7 @@ import math
 import sys
 from pathlib import Path
 
-from member_files import mean_and_stderr, rows_of
-
-
-def slope(xs, ys):
-    """Least-squares slope of ys on xs."""
-    n = len(xs)
-    mx, my = sum(xs) / n, sum(ys) / n
-    sxx = sum((x - mx) ** 2 for x in xs)
-    return sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / sxx
+from member_files import mean_and_stderr, rows_of, slope
 
 
 def member(folder):

@@ -474,10 +474,8 @@ fn campaign_command(
                 ))
                 .into());
             }
-            let plan = match args.realizations {
-                Some(n) => campaign::resize(dir, n)?,
-                None => campaign::read_plan(dir, "--restart")?,
-            };
+            let mut plan = campaign::read_plan(dir, "--restart")?;
+            plan.realizations = args.realizations.unwrap_or(plan.realizations);
             (plan, dir.clone())
         }
         (None, Some(model)) => {
@@ -493,7 +491,9 @@ fn campaign_command(
                 args.dimension.unwrap_or(2),
                 options.set.clone(),
             )?;
-            (plan, out.unwrap_or_else(|| PathBuf::from("out/campaign")))
+            let out = out.unwrap_or_else(|| PathBuf::from("out/campaign"));
+            campaign::check_plan(&plan, &out)?;
+            (plan, out)
         }
         (None, None) => unreachable!("clap requires --model without --restart or --collect"),
     };

@@ -55,9 +55,10 @@ impl Profile {
     }
 
     /// Whether the shock's gas has reached `x`: the pressure there exceeds P0 by
-    /// [`GAS_ARRIVAL`]. A compaction front is driven by the gas that infiltrates ahead of
-    /// it, so a front head the gas has not reached is the bed's own motion (a jammed bed
-    /// relaxing at the far end), not the front the run stops on.
+    /// [`GAS_ARRIVAL`]. The stop rule asks it of the front's head, so that a jammed bed
+    /// relaxing at the far end is not the front the run stops on. It guards only the stop:
+    /// mid-run a real front's head can lie in a relaxed bed below P0 (3D φ0 = 0.625,
+    /// docs/reproduction.md), so the front detector does not use it.
     pub fn gas_has_reached(&self, x: f64, p0: f64) -> bool {
         x.is_finite() && self.at(&self.gas.p, x) > p0 * (1.0 + GAS_ARRIVAL)
     }
@@ -142,8 +143,8 @@ pub struct FrontSettings {
 
 /// The relative pressure rise over P0 that marks where the shock's gas has arrived
 /// ([`Profile::gas_has_reached`]). Far above round-off, far below the rise at a front's
-/// head: 1.5e-3 or more in the densest 3D quick runs that reach the stop margin (φ0 = 0.6),
-/// where a jammed bed relaxing at the far end (φ0 = 0.65) lowers P by 1.5e-2.
+/// head at the stop margin: 1.5e-3 or more in the densest 3D quick runs that reach it
+/// (φ0 = 0.6), where a jammed bed relaxing at the far end (φ0 = 0.65) lowers P by 1.5e-2.
 pub const GAS_ARRIVAL: f64 = 1e-6;
 
 /// Length of the window behind the front's tail where u_comp and φ_comp are measured, in

@@ -223,21 +223,11 @@ pub fn read_plan(dir: &Path, flag: &str) -> Result<Plan> {
     Ok(manifest.plan)
 }
 
-/// `sweep --restart DIR --realizations N`: the campaign in `dir` with N packings a row.
-/// Its members keep their seeds and folders whatever N is, so growing it runs only the new
-/// members and shrinking it leaves the dropped members' folders on disk, outside the plan
-/// and its aggregates (growing it again takes them back). The member indices of
-/// `--member K` follow the new N.
-pub fn resize(dir: &Path, realizations: usize) -> Result<Plan> {
-    let mut plan = read_plan(dir, "--restart")?;
-    plan.realizations = realizations;
-    let members = plan.members(dir)?;
-    write_manifest(&plan, dir, &members)?;
-    Ok(plan)
-}
-
-/// Writes the plan into `dir`, or checks that the campaign already there has the same one.
-fn prepare(plan: &Plan, dir: &Path, members: &[CampaignMember]) -> Result<()> {
+/// `--out DIR` of a new campaign command: refused where DIR holds a campaign of another
+/// plan. (`--restart DIR` takes the plan from DIR, with `--realizations N` as its new N: a
+/// member keeps its seed and folder whatever N is, so growing runs only the new members and
+/// shrinking leaves the dropped members' folders outside the plan and its aggregates.)
+pub fn check_plan(plan: &Plan, dir: &Path) -> Result<()> {
     if dir.join(MANIFEST).is_file() {
         let old = read_plan(dir, "--out")?;
         if old != *plan {
@@ -268,10 +258,10 @@ fn prepare(plan: &Plan, dir: &Path, members: &[CampaignMember]) -> Result<()> {
             .into());
         }
     }
-    write_manifest(plan, dir, members)
+    Ok(())
 }
 
-/// The row folders with their `case.toml`, and `campaign.json`.
+/// Writes the row folders with their `case.toml`, and `campaign.json` with the plan.
 fn write_manifest(plan: &Plan, dir: &Path, members: &[CampaignMember]) -> Result<()> {
     output::create_output_dir(dir)?;
     for (row, case, _) in plan.row_cases()? {
@@ -308,8 +298,9 @@ pub struct CampaignReport {
     pub collected: Option<CollectReport>,
 }
 
-/// Runs the campaign `plan` into `ctx.out_dir` (or continues it): every member not yet
-/// finished, or only member `member`; then, for the whole campaign, the aggregates.
+/// Runs the campaign `plan` into `ctx.out_dir` (or continues it; a new command checks the
+/// folder with [`check_plan`] first): every member not yet finished, or only member
+/// `member`; then, for the whole campaign, the aggregates.
 pub fn run(plan: &Plan, ctx: &RunContext, member: Option<usize>) -> Result<CampaignReport> {
     let dir = &ctx.out_dir;
     let members = plan.members(dir)?;
@@ -327,7 +318,7 @@ pub fn run(plan: &Plan, ctx: &RunContext, member: Option<usize>) -> Result<Campa
             }
         },
     };
-    prepare(plan, dir, &members)?;
+    write_manifest(plan, dir, &members)?;
     let pending = chosen
         .iter()
         .filter(|m| !ensemble::finished(&m.out_dir))

@@ -215,8 +215,8 @@ impl Context<'_> {
         Ok(front)
     }
 
-    /// Writes the record of now; returns the head of the front the shock's gas drives (none
-    /// where no front is fitted, or where the gas has not reached its head).
+    /// Writes the record of now; returns the front's head where the stop rule may stop on
+    /// it (none where no front is fitted, or where the gas has not reached its head).
     fn record<const D: usize>(
         &self,
         sim: &CoupledSimulation<D>,
