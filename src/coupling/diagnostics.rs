@@ -373,6 +373,12 @@ pub const STEADY_SPEED_TOLERANCE: f64 = 0.05;
 /// relative to the window's mean (or twice the difference's standard error, if larger).
 pub const PLATEAU_LEVEL_TOLERANCE: f64 = 0.05;
 
+/// How much the plug's kinematics, u/V = 1 − φ0/φ_plug, may differ between the first and
+/// last thirds of the plug's window, relative to the window's mean (or twice the
+/// difference's standard error, if larger): a drift below the standard error of a
+/// five-packing ensemble's kinematics check at full size (0.3-1.5 %).
+pub const PLUG_LEVEL_TOLERANCE: f64 = 0.01;
+
 /// Averages over the steady window of a run (docs/physics.md §3.5).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Steady {
@@ -411,9 +417,21 @@ pub struct Steady {
     pub w_cf_phi: Statistics,
     /// φ_comp, run's geometry.
     pub phi_comp: Statistics,
-    /// The plug's velocity, over the records where a flat plug exists (m/s).
+    /// Start of the plug's window, where the plug's state and the jump checks made with it
+    /// are averaged: the first record from which the plug's kinematics 1 − φ0/φ_plug holds
+    /// a level, the means over the window's first and last thirds of its records with a
+    /// plug agreeing within [`PLUG_LEVEL_TOLERANCE`] (s); NaN if no such start leaves a
+    /// quarter of the records and 9 with a plug (the last half then).
+    pub t_plug: f64,
+    /// Whether the plug's kinematics reached a level.
+    pub plug_settled: bool,
+    /// Least-squares slope of x_CF(t) over the plug's window (m/s).
+    pub v_cf_plug: f64,
+    /// P_upstream over the plug's window (Pa).
+    pub p_upstream_plug: Statistics,
+    /// The plug's velocity, over the plug window's records where a flat plug exists (m/s).
     pub u_plug: Statistics,
-    /// The plug's solid fraction, run's geometry.
+    /// The plug's solid fraction, run's geometry, over the same records.
     pub phi_plug: Statistics,
     /// θ at the CF tail, over the plateau's window.
     pub theta_plateau: Statistics,
@@ -467,34 +485,43 @@ fn constant_speed(window: &[&Record]) -> bool {
     (first - last).abs() <= STEADY_SPEED_TOLERANCE * speed.abs()
 }
 
-/// Whether θ holds a level over `window`: the means of its first and last thirds within
-/// [`PLATEAU_LEVEL_TOLERANCE`] of the window's mean, or within twice their difference's
-/// standard error where the scatter is larger than that.
-fn level_theta(window: &[&Record]) -> bool {
-    let theta = |records: &[&Record]| {
-        Statistics::of(
-            &records
-                .iter()
-                .map(|r| r.front.theta_plateau)
-                .collect::<Vec<_>>(),
-        )
-    };
-    let third = window.len() / 3;
+/// Whether `values` hold a level: the means of their first and last thirds within
+/// `tolerance` of the mean of all, or within twice their difference's standard error where
+/// the scatter is larger than that (non-finite values are left out of each mean).
+fn holds_level(values: &[f64], tolerance: f64) -> bool {
+    let third = values.len() / 3;
     let (all, first, last) = (
-        theta(window),
-        theta(&window[..third]),
-        theta(&window[window.len() - third..]),
+        Statistics::of(values),
+        Statistics::of(&values[..third]),
+        Statistics::of(&values[values.len() - third..]),
     );
     let scatter = 2.0 * first.stderr.hypot(last.stderr);
-    let tolerance = (PLATEAU_LEVEL_TOLERANCE * all.mean.abs()).max(scatter);
-    (first.mean - last.mean).abs() <= tolerance
+    (first.mean - last.mean).abs() <= (tolerance * all.mean.abs()).max(scatter)
+}
+
+/// Whether θ holds a level over `window` within [`PLATEAU_LEVEL_TOLERANCE`].
+fn level_theta(window: &[&Record]) -> bool {
+    let theta: Vec<f64> = window.iter().map(|r| r.front.theta_plateau).collect();
+    holds_level(&theta, PLATEAU_LEVEL_TOLERANCE)
+}
+
+/// Whether the plug's kinematics 1 − φ0/φ_plug holds a level over the records of `window`
+/// that have a plug (at least 9 of them) within [`PLUG_LEVEL_TOLERANCE`].
+fn level_plug(window: &[&Record], phi0: f64) -> bool {
+    let kinematics: Vec<f64> = window
+        .iter()
+        .filter(|r| r.front.phi_plug.is_finite())
+        .map(|r| 1.0 - phi0 / r.front.phi_plug)
+        .collect();
+    kinematics.len() >= 9 && holds_level(&kinematics, PLUG_LEVEL_TOLERANCE)
 }
 
 impl Steady {
     /// The steady-window statistics of the records where the front is defined and its
     /// head has not passed `head_limit` (m: the wall that holds the parcels stops the bed
-    /// ahead of it); None with fewer than 9 such records.
-    pub fn of(history: &[Record], head_limit: f64) -> Option<Steady> {
+    /// ahead of it), for a bed packed at `phi0` (run's geometry); None with fewer than 9
+    /// such records.
+    pub fn of(history: &[Record], head_limit: f64, phi0: f64) -> Option<Steady> {
         let valid: Vec<&Record> = history
             .iter()
             .filter(|r| {
@@ -507,11 +534,13 @@ impl Steady {
         // A window keeps at least a quarter of the records, and each third at least 3.
         let last_start = valid.len() - valid.len().div_ceil(4).max(9);
         let first_from =
-            |holds: fn(&[&Record]) -> bool| (0..=last_start).find(|&i| holds(&valid[i..]));
-        let settled_at = first_from(constant_speed);
-        let plateau_at = first_from(level_theta);
+            |holds: &dyn Fn(&[&Record]) -> bool| (0..=last_start).find(|&i| holds(&valid[i..]));
+        let settled_at = first_from(&constant_speed);
+        let plateau_at = first_from(&level_theta);
+        let plug_at = first_from(&|window| level_plug(window, phi0));
         let window = &valid[settled_at.unwrap_or(valid.len() / 2)..];
         let plateau = &valid[plateau_at.unwrap_or(valid.len() / 2)..];
+        let plug = &valid[plug_at.unwrap_or(valid.len() / 2)..];
         let stat = |records: &[&Record], f: fn(&Front) -> f64| {
             Statistics::of(&records.iter().map(|r| f(&r.front)).collect::<Vec<_>>())
         };
@@ -524,6 +553,10 @@ impl Steady {
             t_plateau: plateau_at.map_or(f64::NAN, |i| valid[i].t),
             plateau_settled: plateau_at.is_some(),
             plateau_records: plateau.len(),
+            t_plug: plug_at.map_or(f64::NAN, |i| valid[i].t),
+            plug_settled: plug_at.is_some(),
+            v_cf_plug: line_slope(&centres(plug)).0,
+            p_upstream_plug: stat(plug, |f| f.p_upstream),
             v_cf,
             v_cf_stderr,
             parcel_momentum_rate: line_slope(&momentum).0,
@@ -532,8 +565,8 @@ impl Steady {
             w_cf_crossings: stat(window, |f| f.w_cf_crossings),
             w_cf_phi: stat(window, |f| f.w_cf_phi),
             phi_comp: stat(window, |f| f.phi_comp),
-            u_plug: stat(window, |f| f.u_plug),
-            phi_plug: stat(window, |f| f.phi_plug),
+            u_plug: stat(plug, |f| f.u_plug),
+            phi_plug: stat(plug, |f| f.phi_plug),
             theta_plateau: stat(plateau, |f| f.theta_plateau),
             temperature_tail: stat(plateau, |f| f.temperature_tail),
             p_upstream: stat(window, |f| f.p_upstream),
@@ -723,7 +756,7 @@ mod tests {
                 }
             })
             .collect();
-        let s = Steady::of(&records, 1.0).unwrap();
+        let s = Steady::of(&records, 1.0, SETTINGS.phi0).unwrap();
         assert!(s.settled, "{s:?}");
         assert!(s.t_steady >= 1.0e-3 && s.t_steady <= 2.2e-3, "{s:?}");
         assert!((s.v_cf - v).abs() < 1e-2 * v, "{s:?}");
@@ -742,7 +775,7 @@ mod tests {
             "{s:?}"
         );
         // records whose head has passed the wall are left out
-        let cut = Steady::of(&records, 0.03 + v * 6e-3).unwrap();
+        let cut = Steady::of(&records, 0.03 + v * 6e-3, SETTINGS.phi0).unwrap();
         assert!(cut.records < s.records, "{cut:?}");
         // an ever-accelerating front never settles
         let accelerating: Vec<Record> = records
@@ -756,7 +789,11 @@ mod tests {
                 ..*r
             })
             .collect();
-        assert!(!Steady::of(&accelerating, 1.0).unwrap().settled);
+        assert!(
+            !Steady::of(&accelerating, 1.0, SETTINGS.phi0)
+                .unwrap()
+                .settled
+        );
     }
 
     /// θ that relaxes to a level long after the front's speed is constant (the 3D
@@ -786,7 +823,7 @@ mod tests {
                 }
             })
             .collect();
-        let s = Steady::of(&records, 1.0).unwrap();
+        let s = Steady::of(&records, 1.0, SETTINGS.phi0).unwrap();
         assert!(s.settled && s.t_steady < 1e-4, "{s:?}");
         // 0.6 e^(−t/relax) is 5 % of the level at 2.0 ms and 1 % at 3.3 ms
         assert!(s.plateau_settled, "{s:?}");
@@ -811,6 +848,75 @@ mod tests {
                 ..*r
             })
             .collect();
-        assert!(!Steady::of(&falling, 1.0).unwrap().plateau_settled);
+        assert!(
+            !Steady::of(&falling, 1.0, SETTINGS.phi0)
+                .unwrap()
+                .plateau_settled
+        );
+    }
+
+    /// A plug still compacting after the front's speed is constant (the 3D columns): its
+    /// window starts where 1 − φ0/φ_plug levels off, its means are the level's, and the
+    /// plug's V_CF and P_upstream are taken over that window; a plug that keeps compacting
+    /// never settles.
+    #[test]
+    fn the_plug_window_starts_when_the_plug_stops_compacting() {
+        let (v, level, relax) = (40.0, 0.644, 1e-3);
+        let phi_plug = |t: f64| level - 0.03 * (-t / relax).exp();
+        let records: Vec<Record> = (0..120)
+            .map(|k| {
+                let t = 1e-4 * k as f64;
+                let x_cf = 0.03 + v * t;
+                let front = Front {
+                    x_cf,
+                    w_cf: 4e-3,
+                    x_head: x_cf + 2e-3,
+                    // every fifth record has no flat plug
+                    u_plug: if k % 5 == 4 { f64::NAN } else { 9.0 },
+                    phi_plug: if k % 5 == 4 { f64::NAN } else { phi_plug(t) },
+                    p_upstream: 5.9e5 + if t < 1e-3 { 1e4 } else { 0.0 },
+                    ..Front::NONE
+                };
+                Record {
+                    t,
+                    front,
+                    parcel_momentum: 0.0,
+                }
+            })
+            .collect();
+        let phi0 = SETTINGS.phi0;
+        let s = Steady::of(&records, 1.0, phi0).unwrap();
+        assert!(s.settled && s.t_steady < 1e-4, "{s:?}");
+        // the thirds of the window from 1.7 ms on are the first whose 1 − φ0/φ_plug agree
+        // within 1 % (worked out by hand from the rule)
+        assert!(s.plug_settled, "{s:?}");
+        assert!(s.t_plug > 1.2e-3 && s.t_plug < 2.5e-3, "{s:?}");
+        assert!((s.phi_plug.mean - level).abs() < 1e-3, "{s:?}");
+        // the steady window would have averaged the compaction in
+        let steady_mean =
+            Statistics::of(&records.iter().map(|r| r.front.phi_plug).collect::<Vec<_>>()).mean;
+        assert!(level - steady_mean > 2e-3, "{steady_mean}");
+        assert!((s.v_cf_plug - v).abs() < 1e-9 * v, "{s:?}");
+        assert_eq!(s.p_upstream_plug.mean, 5.9e5, "{s:?}");
+        assert!(s.p_upstream.mean > 5.9e5, "{s:?}");
+        assert_eq!(s.u_plug.n, s.phi_plug.n);
+        let compacting: Vec<Record> = records
+            .iter()
+            .map(|r| Record {
+                front: Front {
+                    phi_plug: if r.front.phi_plug.is_finite() {
+                        0.62 + 2.0 * r.t
+                    } else {
+                        f64::NAN
+                    },
+                    ..r.front
+                },
+                ..*r
+            })
+            .collect();
+        let c = Steady::of(&compacting, 1.0, phi0).unwrap();
+        assert!(!c.plug_settled && c.t_plug.is_nan(), "{c:?}");
+        // the last half: 60 records, 48 of them with a plug
+        assert_eq!(c.phi_plug.n, 48, "{c:?}");
     }
 }

@@ -344,7 +344,7 @@ pub struct CmpPicSteady {
     /// Its standard deviation over the steady window (–).
     pub phi_comp_measured_std: f64,
     /// The plug's velocity: mean u_p over the middle half of the compacted bed, over the
-    /// steady window's records where that plug is flat (m/s; null where none is).
+    /// plug window's records where that plug is flat (m/s; null where none is).
     pub u_plug: f64,
     /// Its standard deviation over those records (m/s).
     pub u_plug_std: f64,
@@ -352,8 +352,21 @@ pub struct CmpPicSteady {
     pub phi_plug: f64,
     /// Its standard deviation over those records (–).
     pub phi_plug_std: f64,
-    /// Records of the steady window with a flat plug.
+    /// Records of the plug's window with a flat plug.
     pub plug_records: usize,
+    /// Start of the plug's window, where u_plug, phi_plug and the plug's checks are
+    /// averaged: the first record from which 1 − φ0/φ_plug holds a level (the means over
+    /// the window's first and last thirds of its records with a plug within 1 %, or within
+    /// twice their standard error) (s); null if it never does (the last half then).
+    pub t_plug: f64,
+    /// Whether the plug's kinematics reached a level.
+    pub plug_settled: bool,
+    /// V_CF over the plug's window (m/s).
+    #[serde(rename = "V_CF_plug")]
+    pub v_cf_plug: f64,
+    /// P_upstream over the plug's window (Pa).
+    #[serde(rename = "P_upstream_plug")]
+    pub p_upstream_plug: f64,
     /// phi0_measured mapped to 3D by Eq. 21 (–).
     pub phi0_3d: f64,
     /// phi_comp_measured mapped to 3D by Eq. 21 (–).
@@ -396,10 +409,10 @@ pub struct CmpPicSteady {
     pub check_kinematics: Check,
     /// Momentum: u_comp V_CF against (P_upstream − P0) / (ρ_p φ0_eff) (m²/s²).
     pub check_momentum: Check,
-    /// Kinematics with the plug's state: u_plug / V_CF against 1 − φ0/φ_plug.
+    /// Kinematics with the plug's state: u_plug / V_CF_plug against 1 − φ0/φ_plug.
     pub check_kinematics_plug: Check,
-    /// Momentum with the plug's state: u_plug V_CF against (P_upstream − P0) / (ρ_p
-    /// φ0_eff) (m²/s²).
+    /// Momentum with the plug's state: u_plug V_CF_plug against (P_upstream_plug − P0) /
+    /// (ρ_p φ0_eff) (m²/s²).
     pub check_momentum_plug: Check,
     /// The plateau: theta_plateau against theta_plateau_gas_balance.
     pub check_plateau: Check,

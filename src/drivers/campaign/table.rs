@@ -51,6 +51,7 @@ pub const MEASURED: &[&str] = &[
     "temperature_spike",
     "t_steady",
     "t_plateau",
+    "t_plug",
     "check_kinematics.measured",
     "check_kinematics.expected",
     "check_kinematics.rel_error",

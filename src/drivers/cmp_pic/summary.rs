@@ -96,7 +96,7 @@ pub(super) fn steady(
     let (p0, rho_p) = (case.gas.p0, case.column.rho_p);
     // the last quarter of the column is left out: the downstream wall stops the bed there
     let head_limit = case.column_start() + STEADY_FRACTION * case.column.length;
-    let steady = Steady::of(records, head_limit);
+    let steady = Steady::of(records, head_limit, bed.phi0);
     let get = |f: fn(&Steady) -> f64| steady.as_ref().map_or(f64::NAN, f);
     let (u_comp, v_cf, w_cf) = (
         get(|s| s.u_comp.mean),
@@ -127,6 +127,9 @@ pub(super) fn steady(
     // what the pressure difference across the bed gives it, per unit of its mass per length,
     // and what the parcels measurably gained
     let pressure_force = (p_upstream - p0) / (rho_p * bed.phi0_eff);
+    // the same over the plug's window, where the plug's checks are made
+    let (v_cf_plug, p_upstream_plug) = (get(|s| s.v_cf_plug), get(|s| s.p_upstream_plug.mean));
+    let pressure_force_plug = (p_upstream_plug - p0) / (rho_p * bed.phi0_eff);
     let parcel_force = get(|s| s.parcel_momentum_rate) * case.filled_length() / bed.mass;
     CmpPicSteady {
         u_comp,
@@ -160,6 +163,10 @@ pub(super) fn steady(
         phi_plug,
         phi_plug_std: get(|s| s.phi_plug.std),
         plug_records: steady.as_ref().map_or(0, |s| s.u_plug.n),
+        t_plug: get(|s| s.t_plug),
+        plug_settled: steady.as_ref().is_some_and(|s| s.plug_settled),
+        v_cf_plug,
+        p_upstream_plug,
         phi0_3d: bed.phi0_3d,
         phi_comp_3d,
         phi0_eff: bed.phi0_eff,
@@ -182,8 +189,8 @@ pub(super) fn steady(
         predictions_own_geometry: predictions(case, rho_p_own, p_upstream, bed.phi0, phi_comp),
         check_kinematics: Check::new(u_comp / v_cf, 1.0 - bed.phi0 / phi_comp),
         check_momentum: Check::new(u_comp * v_cf, pressure_force),
-        check_kinematics_plug: Check::new(u_plug / v_cf, 1.0 - bed.phi0 / phi_plug),
-        check_momentum_plug: Check::new(u_plug * v_cf, pressure_force),
+        check_kinematics_plug: Check::new(u_plug / v_cf_plug, 1.0 - bed.phi0 / phi_plug),
+        check_momentum_plug: Check::new(u_plug * v_cf_plug, pressure_force_plug),
         check_plateau: Check::new(theta_plateau, theta_gas_balance),
         parcel_force,
         check_momentum_jump: Check::new(u_comp * v_cf, parcel_force),
