@@ -5,7 +5,8 @@ that start at given times.
     scripts/plug-checks-by-window.py ENSEMBLE_DIR WINDOW [WINDOW ...]
 
 WINDOW is `plug`, the code's plug window (docs/physics.md §3.5: from the first record
-from which 1 - phi0/phi_plug holds a level within 1 %), or a start T0 in ms. The script
+from which 1 - phi0/phi_plug holds a level within 1 %), `plug:TOL` the same rule with
+another tolerance (`plug:0.005` for 0.5 %), or a start T0 in ms. The script
 recomputes `check_kinematics_plug` and `check_momentum_plug` from each member's
 `history.csv`, by the code's rule otherwise: the records with a fitted front whose head
 lies within 0.75 of the column (`STEADY_FRACTION` in src/drivers/cmp_pic/mod.rs), V_CF a
@@ -49,20 +50,22 @@ def holds_level(values, tolerance):
     return abs(first - last) <= max(tolerance * abs(mean), scatter)
 
 
-def plug_window(valid, phi0):
-    """The code's plug window of the `valid` records, and whether the plug settled."""
+def plug_window(valid, phi0, tolerance):
+    """The code's plug window of the `valid` records with the level `tolerance`, and
+    whether the plug settled."""
     n = len(valid)
     last_start = n - max(-(-n // 4), LEAST_RECORDS)
     for i in range(last_start + 1):
         q = [1.0 - phi0 / r["phi_plug"] for r in valid[i:] if math.isfinite(r["phi_plug"])]
-        if len(q) >= LEAST_RECORDS and holds_level(q, PLUG_LEVEL_TOLERANCE):
+        if len(q) >= LEAST_RECORDS and holds_level(q, tolerance):
             return valid[i:], True
     return valid[n // 2 :], False
 
 
 def checks(folder, window):
-    """The two plug checks of the member in `folder` over `window` ("plug" or a start in
-    s), the window's start (s) and, for "plug", whether the plug settled."""
+    """The two plug checks of the member in `folder` over `window` (a plug window's level
+    tolerance as a string, or a start in s), the window's start (s) and, for a plug
+    window, whether the plug settled."""
     summary = json.loads((folder / "summary.json").read_text())
     case = tomllib.loads((folder / "case.toml").read_text())
     column = case["column"]
@@ -76,8 +79,8 @@ def checks(folder, window):
     nothing = math.nan, math.nan, math.nan, None
     if len(valid) < LEAST_RECORDS:
         return nothing
-    if window == "plug":
-        records, settled = plug_window(valid, phi0)
+    if isinstance(window, str):
+        records, settled = plug_window(valid, phi0, float(window))
     else:
         # t_steady is null where the front never settled; the run then used its last half
         if summary.get("t_steady") is None:
@@ -96,14 +99,26 @@ def checks(folder, window):
     return kinematics, u_plug * v_cf / drive - 1.0, records[0]["t"], settled
 
 
+def window_of(argument):
+    """A WINDOW argument as a plug window's tolerance (a string) or a start (s)."""
+    if argument == "plug":
+        return str(PLUG_LEVEL_TOLERANCE)
+    if argument.startswith("plug:"):
+        return argument.removeprefix("plug:")
+    return float(argument) * 1e-3
+
+
 def main(argv):
     if len(argv) < 3:
         sys.exit(__doc__)
     ensemble = Path(argv[1])
-    windows = [a if a == "plug" else float(a) * 1e-3 for a in argv[2:]]
+    windows = [window_of(a) for a in argv[2:]]
     members = sorted(p.parent for p in ensemble.glob("seed-*/summary.json"))
     for k, window in enumerate(windows):
-        name = "the plug window" if window == "plug" else f"from {1e3 * window:.1f} ms"
+        if isinstance(window, str):
+            name = f"the plug window ({100 * float(window):g} %)"
+        else:
+            name = f"from {1e3 * window:.1f} ms"
         values = [checks(m, window) for m in members]
         if k == 0:
             for m, (kin, mom, start, settled) in zip(members, values):
@@ -119,7 +134,7 @@ def main(argv):
         kin = mean_and_stderr([v[0] for v in finite])
         mom = mean_and_stderr([v[1] for v in finite])
         settled = sum(1 for v in finite if v[3])
-        count = f", {settled} settled" if window == "plug" else ""
+        count = f", {settled} settled" if isinstance(window, str) else ""
         print(
             f"{name} (n={len(finite)}{count}): kinematics {100 * kin[0]:+.2f} ± "
             f"{100 * kin[1]:.2f} %, momentum {100 * mom[0]:+.2f} ± {100 * mom[1]:.2f} %"

@@ -375,8 +375,9 @@ pub const PLATEAU_LEVEL_TOLERANCE: f64 = 0.05;
 
 /// How much the plug's kinematics, u/V = 1 − φ0/φ_plug, may differ between the first and
 /// last thirds of the plug's window, relative to the window's mean (or twice the
-/// difference's standard error, if larger): a drift below the standard error of a
-/// five-packing ensemble's kinematics check at full size (0.3-1.5 %).
+/// difference's standard error, if larger): a tenth of the jump checks' 10 % tolerance,
+/// so the drift the window keeps moves the kinematics check by at most about half a per
+/// cent (docs/physics.md §3.5, "Plug window", gives its effect at 0.5 % and 2 %).
 pub const PLUG_LEVEL_TOLERANCE: f64 = 0.01;
 
 /// Averages over the steady window of a run (docs/physics.md §3.5).
