@@ -9,8 +9,10 @@ measures, for each member folder (written by `shockbed run`, alone or in an ense
 
 - at the last profile snapshot with a front, over the stretch [x_US + 5 d, tail] (d the
   mean parcel diameter): the mean u_p of its first and last quarters, their relative
-  difference, and the compaction rate -phi du_p/dx from a least-squares line through u_p
-  (1/s; 0 for a plug moving as one body, which no longer compacts);
+  difference, the difference of their mean phi (last minus first; below 0 where the older,
+  upstream part of the plug is denser), and the compaction rate -phi du_p/dx from a
+  least-squares line through u_p (1/s; 0 for a plug moving as one body, which no longer
+  compacts);
 - over the steady window's records that have a plug (`history.csv`): the slope dphi_plug/dt
   of the plug's solid fraction (1/s), and the share of the steady kinematics that a plug
   compacting at that rate accounts for, L dphi_plug/dt / (phi_plug V_CF (1 - phi0/phi_plug)),
@@ -75,6 +77,8 @@ def member(folder):
         "u_p first quarter (m/s)": first,
         "u_p last quarter (m/s)": last,
         "u_p drop": last / first - 1.0,
+        "phi, last quarter - first": mean_where(phi, lambda x: x > high - quarter)
+        - mean_where(phi, lambda x: x < low + quarter),
         "-phi du_p/dx (1/s)": rate,
         "dphi_plug/dt (1/s)": phi_rate,
         "accumulation share": share,
