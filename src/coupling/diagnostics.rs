@@ -624,6 +624,39 @@ mod tests {
         }
     }
 
+    /// 120 records 0.1 ms apart of a 4 mm front whose centre moves at `v` from 30 mm, with
+    /// the fields `more` sets from the record's index and time.
+    fn front_at_speed(v: f64, more: impl Fn(usize, f64, Front) -> Front) -> Vec<Record> {
+        (0..120)
+            .map(|k| {
+                let t = 1e-4 * k as f64;
+                let x_cf = 0.03 + v * t;
+                let front = Front {
+                    x_cf,
+                    w_cf: 4e-3,
+                    x_head: x_cf + 2e-3,
+                    ..Front::NONE
+                };
+                Record {
+                    t,
+                    front: more(k, t, front),
+                    parcel_momentum: 0.0,
+                }
+            })
+            .collect()
+    }
+
+    /// `records`, each with the front `change` makes of it.
+    fn changed(records: &[Record], change: impl Fn(&Record) -> Front) -> Vec<Record> {
+        records
+            .iter()
+            .map(|r| Record {
+                front: change(r),
+                ..*r
+            })
+            .collect()
+    }
+
     /// The gas has reached a point where P exceeds P0 by more than GAS_ARRIVAL, not where
     /// it is at or below P0 (a bed relaxing ahead of the gas lowers it), nor at no point.
     #[test]
@@ -779,17 +812,10 @@ mod tests {
         let cut = Steady::of(&records, 0.03 + v * 6e-3, SETTINGS.phi0).unwrap();
         assert!(cut.records < s.records, "{cut:?}");
         // an ever-accelerating front never settles
-        let accelerating: Vec<Record> = records
-            .iter()
-            .map(|r| Record {
-                t: r.t,
-                front: Front {
-                    x_cf: 0.03 + acceleration * r.t * r.t,
-                    ..r.front
-                },
-                ..*r
-            })
-            .collect();
+        let accelerating = changed(&records, |r| Front {
+            x_cf: 0.03 + acceleration * r.t * r.t,
+            ..r.front
+        });
         assert!(
             !Steady::of(&accelerating, 1.0, SETTINGS.phi0)
                 .unwrap()
@@ -804,26 +830,11 @@ mod tests {
     fn the_plateau_window_starts_when_theta_holds_a_level() {
         let (v, level, relax) = (40.0, 0.27, 8e-4);
         let theta = |t: f64| level + 0.6 * (-t / relax).exp();
-        let records: Vec<Record> = (0..120)
-            .map(|k| {
-                let t = 1e-4 * k as f64;
-                let x_cf = 0.03 + v * t;
-                let noise = if k % 2 == 0 { 0.004 } else { -0.004 };
-                let front = Front {
-                    x_cf,
-                    w_cf: 4e-3,
-                    x_head: x_cf + 2e-3,
-                    theta_plateau: theta(t) + noise,
-                    temperature_tail: 300.0 * (1.0 + theta(t)),
-                    ..Front::NONE
-                };
-                Record {
-                    t,
-                    front,
-                    parcel_momentum: 0.0,
-                }
-            })
-            .collect();
+        let records = front_at_speed(v, |k, t, front| Front {
+            theta_plateau: theta(t) + if k % 2 == 0 { 0.004 } else { -0.004 },
+            temperature_tail: 300.0 * (1.0 + theta(t)),
+            ..front
+        });
         let s = Steady::of(&records, 1.0, SETTINGS.phi0).unwrap();
         assert!(s.settled && s.t_steady < 1e-4, "{s:?}");
         // 0.6 e^(−t/relax) is 5 % of the level at 2.0 ms and 1 % at 3.3 ms
@@ -839,16 +850,10 @@ mod tests {
         );
         assert!(from_start.mean > 1.15 * level, "{from_start:?}");
         assert_eq!(s.plateau_records, s.temperature_tail.n, "{s:?}");
-        let falling: Vec<Record> = records
-            .iter()
-            .map(|r| Record {
-                front: Front {
-                    theta_plateau: 0.9 - 60.0 * r.t,
-                    ..r.front
-                },
-                ..*r
-            })
-            .collect();
+        let falling = changed(&records, |r| Front {
+            theta_plateau: 0.9 - 60.0 * r.t,
+            ..r.front
+        });
         assert!(
             !Steady::of(&falling, 1.0, SETTINGS.phi0)
                 .unwrap()
@@ -864,27 +869,13 @@ mod tests {
     fn the_plug_window_starts_when_the_plug_stops_compacting() {
         let (v, level, relax) = (40.0, 0.644, 1e-3);
         let phi_plug = |t: f64| level - 0.03 * (-t / relax).exp();
-        let records: Vec<Record> = (0..120)
-            .map(|k| {
-                let t = 1e-4 * k as f64;
-                let x_cf = 0.03 + v * t;
-                let front = Front {
-                    x_cf,
-                    w_cf: 4e-3,
-                    x_head: x_cf + 2e-3,
-                    // every fifth record has no flat plug
-                    u_plug: if k % 5 == 4 { f64::NAN } else { 9.0 },
-                    phi_plug: if k % 5 == 4 { f64::NAN } else { phi_plug(t) },
-                    p_upstream: 5.9e5 + if t < 1e-3 { 1e4 } else { 0.0 },
-                    ..Front::NONE
-                };
-                Record {
-                    t,
-                    front,
-                    parcel_momentum: 0.0,
-                }
-            })
-            .collect();
+        let records = front_at_speed(v, |k, t, front| Front {
+            // every fifth record has no flat plug
+            u_plug: if k % 5 == 4 { f64::NAN } else { 9.0 },
+            phi_plug: if k % 5 == 4 { f64::NAN } else { phi_plug(t) },
+            p_upstream: 5.9e5 + if t < 1e-3 { 1e4 } else { 0.0 },
+            ..front
+        });
         let phi0 = SETTINGS.phi0;
         let s = Steady::of(&records, 1.0, phi0).unwrap();
         assert!(s.settled && s.t_steady < 1e-4, "{s:?}");
@@ -901,20 +892,14 @@ mod tests {
         assert_eq!(s.p_upstream_plug.mean, 5.9e5, "{s:?}");
         assert!(s.p_upstream.mean > 5.9e5, "{s:?}");
         assert_eq!(s.u_plug.n, s.phi_plug.n);
-        let compacting: Vec<Record> = records
-            .iter()
-            .map(|r| Record {
-                front: Front {
-                    phi_plug: if r.front.phi_plug.is_finite() {
-                        0.62 + 2.0 * r.t
-                    } else {
-                        f64::NAN
-                    },
-                    ..r.front
-                },
-                ..*r
-            })
-            .collect();
+        let compacting = changed(&records, |r| Front {
+            phi_plug: if r.front.phi_plug.is_finite() {
+                0.62 + 2.0 * r.t
+            } else {
+                f64::NAN
+            },
+            ..r.front
+        });
         let c = Steady::of(&compacting, 1.0, phi0).unwrap();
         assert!(!c.plug_settled && c.t_plug.is_nan(), "{c:?}");
         // the last half: 60 records, 48 of them with a plug
