@@ -12,7 +12,9 @@ measures, for each member folder (written by `shockbed run`, alone or in an ense
   difference, the difference of their mean phi (last minus first; below 0 where the older,
   upstream part of the plug is denser), and the compaction rate -phi du_p/dx from a
   least-squares line through u_p (1/s; 0 for a plug moving as one body, which no longer
-  compacts);
+  compacts); and the kinematics check (u/V_CF against 1 - phi0/phi) at that snapshot with
+  the middle half's means (the code's plug) and with straight lines through the middle
+  half's u_p and phi carried on to the tail, where the jump acts;
 - over the steady window's records that have a plug (`history.csv`): the slope dphi_plug/dt
   of the plug's solid fraction (1/s), and the share of the steady kinematics that a plug
   compacting at that rate accounts for, L dphi_plug/dt / (phi_plug V_CF (1 - phi0/phi_plug)),
@@ -57,6 +59,18 @@ def member(folder):
     first = mean_where(u, lambda x: x < low + quarter)
     last = mean_where(u, lambda x: x > high - quarter)
     rate = -sum(phi) / len(phi) * slope(xs, u)
+    # the kinematics with the middle half's means (the code's plug, at this snapshot) and
+    # with its straight lines through u_p and phi carried on to the tail
+    middle = [i for i, x in enumerate(xs) if low + quarter <= x <= high - quarter]
+    mid_x = [xs[i] for i in middle]
+    x_mid = sum(mid_x) / len(mid_x)
+
+    def at_tail(values):
+        kept = [values[i] for i in middle]
+        return sum(kept) / len(kept) + slope(mid_x, kept) * (high - x_mid), sum(kept) / len(kept)
+
+    (u_tail, u_middle), (phi_tail, phi_middle) = at_tail(u), at_tail(phi)
+    phi0, v_cf = summary["phi0_measured"], summary["V_CF"]
     # history.csv has had the plug's columns since format version 6
     window = [
         r
@@ -82,6 +96,8 @@ def member(folder):
         "-phi du_p/dx (1/s)": rate,
         "dphi_plug/dt (1/s)": phi_rate,
         "accumulation share": share,
+        "kinematics, middle half": (u_middle / v_cf) / (1.0 - phi0 / phi_middle) - 1.0,
+        "kinematics, at the tail": (u_tail / v_cf) / (1.0 - phi0 / phi_tail) - 1.0,
     }
 
 
