@@ -13,7 +13,7 @@ lies within 0.75 of the column (`STEADY_FRACTION` in src/drivers/cmp_pic/mod.rs)
 least-squares line through x_CF over the window, u_plug and phi_plug the means over the
 records that have a plug, P_upstream the mean over the window;
 
-    kinematics: (u_plug / V_CF) / (1 - phi0 / phi_plug) - 1
+    kinematics: (u_plug / V_CF) / (1 - phi0 / phi_plug) - 1, phi0 of the bed's interior
     momentum:   u_plug V_CF / ((P_upstream - P0) / (rho_p phi0_eff)) - 1
 
 A start T0 takes the records from T0, or from the run's steady start if later. For
@@ -62,6 +62,24 @@ def plug_window(valid, phi0, tolerance):
     return valid[n // 2 :], False
 
 
+def bed_interior(folder, summary, column):
+    """The bed's interior phi0 (`phi0_interior` of summary.json; for runs made before it,
+    the code's rule on the t = 0 profile: the mean phi over the cells at least 5 mean
+    diameters from both ends of the bed)."""
+    if "phi0_interior" in summary:
+        return summary["phi0_interior"]
+    clearance = 5.0 * summary["w_cf"] / summary["w_cf_over_d_parcel"]
+    profiles = rows_of(folder / "profiles.csv")
+    first = min(r["t"] for r in profiles)
+    start, end = column["upstream"], column["upstream"] + column["length"]
+    inside = [
+        r["phi"]
+        for r in profiles
+        if r["t"] == first and start + clearance <= r["x"] <= end - clearance
+    ]
+    return sum(inside) / len(inside)
+
+
 def checks(folder, window):
     """The two plug checks of the member in `folder` over `window` (a plug window's level
     tolerance as a string, or a start in s), the window's start (s) and, for a plug
@@ -70,7 +88,7 @@ def checks(folder, window):
     case = tomllib.loads((folder / "case.toml").read_text())
     column = case["column"]
     head_limit = column["upstream"] + 0.75 * column["length"]
-    phi0 = summary["phi0_measured"]
+    phi0 = bed_interior(folder, summary, column)
     valid = [
         r
         for r in rows_of(folder / "history.csv")

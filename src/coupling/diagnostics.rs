@@ -44,6 +44,18 @@ impl Profile {
         }
     }
 
+    /// Mean φ over the cells whose centres lie in [from, to]; NaN where none does.
+    pub fn mean_phi(&self, from: f64, to: f64) -> f64 {
+        let inside: Vec<f64> = (self.gas.x.iter().zip(&self.phi))
+            .filter(|(x, _)| (from..=to).contains(*x))
+            .map(|(_, &phi)| phi)
+            .collect();
+        if inside.is_empty() {
+            return f64::NAN;
+        }
+        inside.iter().sum::<f64>() / inside.len() as f64
+    }
+
     /// Linear interpolation of `field` at `x` (clamped to the first and last centres).
     pub fn at(&self, field: &[f64], x: f64) -> f64 {
         let n = self.gas.x.len();
@@ -655,6 +667,16 @@ mod tests {
                 ..*r
             })
             .collect()
+    }
+
+    /// The bed's interior φ: the loose bed ahead of the front where it is φ0, the plug's
+    /// φ_comp behind it, NaN for a range without a cell centre.
+    #[test]
+    fn mean_phi_is_the_bed_between_the_bounds() {
+        let profile = bed(0.05, 7e-3, 9.0, 0.62, 0.0);
+        assert!((profile.mean_phi(0.08, 0.0999) - SETTINGS.phi0).abs() < 1e-9);
+        assert!((profile.mean_phi(0.021, 0.03) - 0.62).abs() < 1e-6);
+        assert!(profile.mean_phi(0.0301, 0.0302).is_nan());
     }
 
     /// The gas has reached a point where P exceeds P0 by more than GAS_ARRIVAL, not where

@@ -339,6 +339,10 @@ pub struct CmpPicSteady {
     pub temperature_spike_std: f64,
     /// φ0 of the bed at t = 0 in the run's geometry (2D area fraction in 2D) (–).
     pub phi0_measured: f64,
+    /// φ of the bed's interior at t = 0, run's geometry: the deposited φ at least 5 mean
+    /// parcel diameters from both ends of the bed, the bed a front sweeps up (–; used by
+    /// the kinematics checks).
+    pub phi0_interior: f64,
     /// φ_comp: mean φ of the compacted bed just behind the front's tail, run's geometry (–).
     pub phi_comp_measured: f64,
     /// Its standard deviation over the steady window (–).
@@ -405,11 +409,11 @@ pub struct CmpPicSteady {
     /// condition), the parcels' mass as phi0_eff ρ_p in the momentum (equal to
     /// predictions_measured in 3D).
     pub predictions_own_geometry: Predictions,
-    /// Kinematics: u_comp / V_CF against 1 − φ0/φ_comp (run's geometry).
+    /// Kinematics: u_comp / V_CF against 1 − φ0_interior/φ_comp (run's geometry).
     pub check_kinematics: Check,
     /// Momentum: u_comp V_CF against (P_upstream − P0) / (ρ_p φ0_eff) (m²/s²).
     pub check_momentum: Check,
-    /// Kinematics with the plug's state: u_plug / V_CF_plug against 1 − φ0/φ_plug.
+    /// Kinematics with the plug's state: u_plug / V_CF_plug against 1 − φ0_interior/φ_plug.
     pub check_kinematics_plug: Check,
     /// Momentum with the plug's state: u_plug V_CF_plug against (P_upstream_plug − P0) /
     /// (ρ_p φ0_eff) (m²/s²).

@@ -33,13 +33,17 @@ pub const FILE: &str = "checkpoint.bin";
 /// was the hand-written encoding; 3 added the momentum account and the gas's momentum
 /// outflow; 5 the parcels' momentum and the tail's temperature in the history records, and
 /// the parcels' mass in the bed; 6 the plug's state in the history records).
-const VERSION: u32 = 6;
+const VERSION: u32 = 7;
 
 /// Measured quantities of the initial bed (fixed at t = 0, kept across restarts).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Bed {
     /// φ0 in the run's geometry (2D area fraction in 2D).
     pub phi0: f64,
+    /// The deposited φ of the bed's interior, run's geometry: the mean over the cells at
+    /// least [`super::INTERIOR_CLEARANCE`] mean diameters from both ends of the bed, which
+    /// pack looser than its middle. It is the bed a front sweeps up.
+    pub phi0_interior: f64,
     /// Its Eq. 21 image (3D-equivalent).
     pub phi0_3d: f64,
     /// The solid fraction the parcels' mass represents (mean 1 − ε over the column).
@@ -177,7 +181,7 @@ mod tests {
     use crate::parcels::{ContactLaw, Domain, Parcels, Simulation};
 
     /// [`VERSION`] and the FNV-1a of the payload of [`tiny_payload`] in that version.
-    const LAYOUT: (u32, u64) = (6, 0x6356_55d8_face_92b4);
+    const LAYOUT: (u32, u64) = (7, 0xc877_d2e5_6db4_119f);
 
     /// A payload with every saved type in it, each field a different value.
     fn tiny_payload() -> (CoupledState<2>, DriverState) {
@@ -255,6 +259,7 @@ mod tests {
             initial_parcel_energy: 13.0,
             bed: Bed {
                 phi0: 0.5,
+                phi0_interior: 0.5003,
                 phi0_3d: 0.4,
                 phi0_eff: 0.45,
                 mean_diameter: 3.75e-4,

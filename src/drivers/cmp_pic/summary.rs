@@ -96,7 +96,7 @@ pub(super) fn steady(
     let (p0, rho_p) = (case.gas.p0, case.column.rho_p);
     // the last quarter of the column is left out: the downstream wall stops the bed there
     let head_limit = case.column_start() + STEADY_FRACTION * case.column.length;
-    let steady = Steady::of(records, head_limit, bed.phi0);
+    let steady = Steady::of(records, head_limit, bed.phi0_interior);
     let get = |f: fn(&Steady) -> f64| steady.as_ref().map_or(f64::NAN, f);
     let (u_comp, v_cf, w_cf) = (
         get(|s| s.u_comp.mean),
@@ -156,6 +156,7 @@ pub(super) fn steady(
         temperature_spike: get(|s| s.temperature_spike.mean),
         temperature_spike_std: get(|s| s.temperature_spike.std),
         phi0_measured: bed.phi0,
+        phi0_interior: bed.phi0_interior,
         phi_comp_measured: phi_comp,
         phi_comp_measured_std: get(|s| s.phi_comp.std),
         u_plug,
@@ -187,9 +188,9 @@ pub(super) fn steady(
         ),
         predictions_measured: predictions(case, rho_p, p_upstream, bed.phi0_3d, phi_comp_3d),
         predictions_own_geometry: predictions(case, rho_p_own, p_upstream, bed.phi0, phi_comp),
-        check_kinematics: Check::new(u_comp / v_cf, 1.0 - bed.phi0 / phi_comp),
+        check_kinematics: Check::new(u_comp / v_cf, 1.0 - bed.phi0_interior / phi_comp),
         check_momentum: Check::new(u_comp * v_cf, pressure_force),
-        check_kinematics_plug: Check::new(u_plug / v_cf_plug, 1.0 - bed.phi0 / phi_plug),
+        check_kinematics_plug: Check::new(u_plug / v_cf_plug, 1.0 - bed.phi0_interior / phi_plug),
         check_momentum_plug: Check::new(u_plug * v_cf_plug, pressure_force_plug),
         check_plateau: Check::new(theta_plateau, theta_gas_balance),
         parcel_force,
