@@ -31,7 +31,7 @@ import sys
 import tomllib
 from pathlib import Path
 
-from member_files import mean_and_stderr, rows_of, slope
+from member_files import bed_interior, mean_and_stderr, rows_of, slope
 
 
 # docs/physics.md §3.5: the plug window's level tolerance, and a window's least records
@@ -62,24 +62,6 @@ def plug_window(valid, phi0, tolerance):
     return valid[n // 2 :], False
 
 
-def bed_interior(folder, summary, column):
-    """The bed's interior phi0 (`phi0_interior` of summary.json; for runs made before it,
-    the code's rule on the t = 0 profile: the mean phi over the cells at least 5 mean
-    diameters from both ends of the bed)."""
-    if "phi0_interior" in summary:
-        return summary["phi0_interior"]
-    clearance = 5.0 * summary["w_cf"] / summary["w_cf_over_d_parcel"]
-    profiles = rows_of(folder / "profiles.csv")
-    first = min(r["t"] for r in profiles)
-    start, end = column["upstream"], column["upstream"] + column["length"]
-    inside = [
-        r["phi"]
-        for r in profiles
-        if r["t"] == first and start + clearance <= r["x"] <= end - clearance
-    ]
-    return sum(inside) / len(inside)
-
-
 def checks(folder, window):
     """The two plug checks of the member in `folder` over `window` (a plug window's level
     tolerance as a string, or a start in s), the window's start (s) and, for a plug
@@ -88,7 +70,7 @@ def checks(folder, window):
     case = tomllib.loads((folder / "case.toml").read_text())
     column = case["column"]
     head_limit = column["upstream"] + 0.75 * column["length"]
-    phi0 = bed_interior(folder, summary, column)
+    phi0 = bed_interior(folder, summary)
     valid = [
         r
         for r in rows_of(folder / "history.csv")

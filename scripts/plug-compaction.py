@@ -12,9 +12,10 @@ measures, for each member folder (written by `shockbed run`, alone or in an ense
   difference, the difference of their mean phi (last minus first; below 0 where the older,
   upstream part of the plug is denser), and the compaction rate -phi du_p/dx from a
   least-squares line through u_p (1/s; 0 for a plug moving as one body, which no longer
-  compacts); and the kinematics check (u/V_CF against 1 - phi0/phi) at that snapshot with
-  the middle half's means (the code's plug) and with straight lines through the middle
-  half's u_p and phi carried on to the tail, where the jump acts;
+  compacts); and the kinematics check (u/V_CF against 1 - phi0/phi, phi0 of the bed's
+  interior) at that snapshot with the middle half's means (the code's plug) and with
+  straight lines through the middle half's u_p and phi carried on to the tail, where the
+  jump acts;
 - over the steady window's records that have a plug (`history.csv`): the slope dphi_plug/dt
   of the plug's solid fraction (1/s), and the share of the steady kinematics that a plug
   compacting at that rate accounts for, L dphi_plug/dt / (phi_plug V_CF (1 - phi0/phi_plug)),
@@ -30,7 +31,7 @@ import math
 import sys
 from pathlib import Path
 
-from member_files import mean_and_stderr, rows_of, slope
+from member_files import bed_interior, mean_and_stderr, rows_of, slope
 
 
 def member(folder):
@@ -70,7 +71,7 @@ def member(folder):
         return sum(kept) / len(kept) + slope(mid_x, kept) * (high - x_mid), sum(kept) / len(kept)
 
     (u_tail, u_middle), (phi_tail, phi_middle) = at_tail(u), at_tail(phi)
-    phi0, v_cf = summary["phi0_measured"], summary["V_CF"]
+    phi0, v_cf = bed_interior(folder, summary), summary["V_CF"]
     # history.csv has had the plug's columns since format version 6
     window = [
         r

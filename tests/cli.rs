@@ -68,9 +68,25 @@ fn default_run_writes_every_output() {
         "phi0_3d",
         "phi_comp_3d",
         "phi0_eff",
+        "phi0_interior",
+        "V_CF_plug",
+        "P_upstream_plug",
     ] {
         assert!(summary[key].as_f64().is_some(), "{key} = {}", summary[key]);
     }
+    // the kinematics check meets the bed the front sweeps up: the interior's φ0, a few
+    // tenths of a per cent from the whole bed's (its ends pack looser)
+    let value = |key: &str| summary[key].as_f64().unwrap();
+    let (phi0, interior) = (value("phi0_measured"), value("phi0_interior"));
+    assert!(
+        (interior / phi0 - 1.0).abs() < 0.01,
+        "{interior} against {phi0}"
+    );
+    let expected = summary["check_kinematics"]["expected"].as_f64().unwrap();
+    assert!(
+        (expected - (1.0 - interior / value("phi_comp_measured"))).abs() < 1e-12,
+        "{expected}"
+    );
     // the default run gives what it gave before the drivers were split from the solvers
     let golden = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("tests/golden/cmp-pic-C-1.56-0.5-quick");

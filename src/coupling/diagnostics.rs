@@ -44,18 +44,6 @@ impl Profile {
         }
     }
 
-    /// Mean φ over the cells whose centres lie in [from, to]; NaN where none does.
-    pub fn mean_phi(&self, from: f64, to: f64) -> f64 {
-        let inside: Vec<f64> = (self.gas.x.iter().zip(&self.phi))
-            .filter(|(x, _)| (from..=to).contains(*x))
-            .map(|(_, &phi)| phi)
-            .collect();
-        if inside.is_empty() {
-            return f64::NAN;
-        }
-        inside.iter().sum::<f64>() / inside.len() as f64
-    }
-
     /// Linear interpolation of `field` at `x` (clamped to the first and last centres).
     pub fn at(&self, field: &[f64], x: f64) -> f64 {
         let n = self.gas.x.len();
@@ -76,7 +64,7 @@ impl Profile {
     }
 
     /// Mean of `field` over the centres in [a, b]; NaN when none lies there.
-    fn mean_over(&self, field: &[f64], a: f64, b: f64) -> f64 {
+    pub fn mean_over(&self, field: &[f64], a: f64, b: f64) -> f64 {
         let (sum, count) = self
             .gas
             .x
@@ -158,6 +146,11 @@ pub struct FrontSettings {
 /// head at the stop margin: 1.5e-3 or more in the densest 3D quick runs that reach it
 /// (φ0 = 0.6), where a jammed bed relaxing at the far end (φ0 = 0.65) lowers P by 1.5e-2.
 pub const GAS_ARRIVAL: f64 = 1e-6;
+
+/// How far clear of the bed's upstream surface the front and the plug are measured, in
+/// mean parcel diameters: φ and u_p ramp up from the free gas there. The bed's interior
+/// φ0 keeps the same clearance from both ends of the bed.
+pub const SURFACE_CLEARANCE: f64 = 5.0;
 
 /// Length of the window behind the front's tail where u_comp and φ_comp are measured, in
 /// mean parcel diameters.
@@ -264,7 +257,7 @@ impl Front {
         };
         front.w_cf_crossings = guess.head - guess.tail;
         // clear of the upstream surface, where φ and u_p ramp up from the free gas
-        let clear = x_us + 5.0 * s.mean_parcel_diameter;
+        let clear = x_us + SURFACE_CLEARANCE * s.mean_parcel_diameter;
         let fit_around = |field: &[f64], centre: f64, width: f64| {
             let mut fitted: Option<ErfFit> = None;
             let (mut centre, mut width) = (centre, width);
@@ -336,7 +329,7 @@ impl Crossings {
     /// the plug velocity being the mean u_p from 5 d̄ behind x_US to the 95 % crossing
     /// (iterated from the largest u_p there); None while the bed is not moving.
     fn of(profile: &Profile, x_us: f64, s: &FrontSettings) -> Option<Crossings> {
-        let behind = x_us + 5.0 * s.mean_parcel_diameter;
+        let behind = x_us + SURFACE_CLEARANCE * s.mean_parcel_diameter;
         let mut plug = profile
             .gas
             .x
@@ -669,14 +662,15 @@ mod tests {
             .collect()
     }
 
-    /// The bed's interior φ: the loose bed ahead of the front where it is φ0, the plug's
-    /// φ_comp behind it, NaN for a range without a cell centre.
+    /// A stretch's φ, as the bed's interior takes it: the loose bed ahead of the front
+    /// where it is φ0, the plug's φ_comp behind it, NaN for a range without a cell centre.
     #[test]
-    fn mean_phi_is_the_bed_between_the_bounds() {
+    fn mean_over_is_the_bed_between_the_bounds() {
         let profile = bed(0.05, 7e-3, 9.0, 0.62, 0.0);
-        assert!((profile.mean_phi(0.08, 0.0999) - SETTINGS.phi0).abs() < 1e-9);
-        assert!((profile.mean_phi(0.021, 0.03) - 0.62).abs() < 1e-6);
-        assert!(profile.mean_phi(0.0301, 0.0302).is_nan());
+        let phi = |a, b| profile.mean_over(&profile.phi, a, b);
+        assert!((phi(0.08, 0.0999) - SETTINGS.phi0).abs() < 1e-9);
+        assert!((phi(0.021, 0.03) - 0.62).abs() < 1e-6);
+        assert!(phi(0.0301, 0.0302).is_nan());
     }
 
     /// The gas has reached a point where P exceeds P0 by more than GAS_ARRIVAL, not where

@@ -41,7 +41,7 @@ pub struct Bed {
     /// φ0 in the run's geometry (2D area fraction in 2D).
     pub phi0: f64,
     /// The deposited φ of the bed's interior, run's geometry: the mean over the cells at
-    /// least [`super::INTERIOR_CLEARANCE`] mean diameters from both ends of the bed, which
+    /// least [`SURFACE_CLEARANCE`](crate::coupling::diagnostics::SURFACE_CLEARANCE) mean diameters from both ends of the bed, which
     /// pack looser than its middle. It is the bed a front sweeps up.
     pub phi0_interior: f64,
     /// Its Eq. 21 image (3D-equivalent).

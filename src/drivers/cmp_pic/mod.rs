@@ -20,7 +20,7 @@ use crate::parcels::store::contact_measure;
 use crate::theory;
 
 use crate::coupling::CoupledSimulation;
-use crate::coupling::diagnostics::{Front, FrontSettings, Profile, Record};
+use crate::coupling::diagnostics::{Front, FrontSettings, Profile, Record, SURFACE_CLEARANCE};
 
 use checkpoint::{Bed, DriverState};
 
@@ -114,26 +114,26 @@ fn run_from(case: &CmpPicCase, ctx: &RunContext, from: Option<&Path>) -> Result<
     }
 }
 
-/// How far from each end of the bed its interior starts, in mean parcel diameters: the
-/// clearance the plug keeps from the upstream surface (docs/physics.md §3.5).
-pub const INTERIOR_CLEARANCE: f64 = 5.0;
-
 fn bed<const D: usize>(case: &CmpPicCase, sim: &CoupledSimulation<D>) -> Bed {
     let p = &sim.dem.parcels;
     let column_measure = case.filled_length() * case.column.span.iter().product::<f64>();
     let solid: f64 = p.diameter.iter().map(|&d| contact_measure::<D>(d)).sum();
     let phi0 = solid / column_measure;
     let mean_diameter = p.diameter.iter().sum::<f64>() / p.len().max(1) as f64;
-    let clearance = INTERIOR_CLEARANCE * mean_diameter;
+    let clearance = SURFACE_CLEARANCE * mean_diameter;
     let start = case.column_start();
+    let profile = Profile::of(sim);
     let grid = sim.gas.grid();
     let eps = &sim.gas.porosity().eps;
     let solid_3d: f64 =
         grid.interior_indices().map(|c| 1.0 - eps[c]).sum::<f64>() * grid.cell_volume();
     Bed {
         phi0,
-        phi0_interior: Profile::of(sim)
-            .mean_phi(start + clearance, start + case.filled_length() - clearance),
+        phi0_interior: profile.mean_over(
+            &profile.phi,
+            start + clearance,
+            start + case.filled_length() - clearance,
+        ),
         phi0_3d: case.column.phi_3d(phi0),
         phi0_eff: solid_3d / column_measure,
         mean_diameter,
