@@ -60,6 +60,11 @@ impl ContactLaw {
         }
     }
 
+    /// The lower bound of the normal force: −∞, or 0 without tension.
+    pub(crate) fn force_floor(&self) -> f64 {
+        self.force_floor
+    }
+
     /// Whether the normal force is clipped at zero.
     pub fn no_tension(&self) -> bool {
         self.force_floor == 0.0

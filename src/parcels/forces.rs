@@ -8,6 +8,9 @@ use super::contact::{ContactLaw, reduced_mass};
 use super::forcing::ChunkForcing;
 use super::store::{Parcels, gather};
 
+#[cfg(target_arch = "x86_64")]
+mod lanes;
+
 /// Damping coefficient γ_n(m*_ij) of every neighbour-list entry, aligned with
 /// `neighbours.index`: computed once per list build, so the force loop needs no
 /// square root or division for it.
@@ -94,6 +97,10 @@ impl PairLoops {
 /// masking every parcel doubles the loose bed's cost (docs/performance.md).
 const MASKED_FROM: f64 = 0.5;
 
+/// 1 − 4 ulp of 1: a pair whose overlap/smaller diameter exceeds the running maximum m has
+/// an overlap above this × m × smaller, whatever the roundings.
+const NEAR_MAXIMUM: f64 = 1.0 - 2.0 * f64::EPSILON;
+
 /// Sets `parcels.acceleration` to Σ_j F_ij/m_i plus the wall forces plus `forcing` (one
 /// per chunk of [`CHUNK`] parcels, counted over `tau`), from positions and (half-step)
 /// velocities; returns the largest overlap relative to the smaller diameter of its pair
@@ -163,6 +170,8 @@ struct Kernel<'a, const D: usize> {
 }
 
 impl<const D: usize> Kernel<'_, D> {
+    /// [`Kernel::chunk`] compiled for AVX2 and FMA, the pair loops of four parcels at a
+    /// time in the lanes of a register ([`lanes`]; the same bits), the rest one by one.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
     unsafe fn chunk_avx2<F: ChunkForcing<D>>(
@@ -172,7 +181,52 @@ impl<const D: usize> Kernel<'_, D> {
         contacts: &mut [u8],
         forcing: &mut F,
     ) -> f64 {
-        self.chunk(first, out, contacts, forcing)
+        let mut max_overlap_rel = 0.0f64;
+        let grouped = out.len() / lanes::LANES * lanes::LANES;
+        for group in (0..grouped).step_by(lanes::LANES) {
+            if !(group..group + lanes::LANES)
+                .any(|offset| self.runs_masked(first + offset, contacts[offset]))
+            {
+                // a loose group: the branch skips the square root and division of the pairs
+                // that do not touch, which the lanes would compute
+                for offset in group..group + lanes::LANES {
+                    self.parcel(
+                        first,
+                        offset,
+                        &mut out[offset],
+                        &mut contacts[offset],
+                        forcing,
+                        &mut max_overlap_rel,
+                    );
+                }
+                continue;
+            }
+            // SAFETY: AVX2 is enabled here, and the group's four parcels exist.
+            let forces = unsafe { self.group_pair_forces(first + group, &mut max_overlap_rel) };
+            for lane in 0..lanes::LANES {
+                let offset = group + lane;
+                contacts[offset] = forces.contacts[lane];
+                self.finish_parcel(
+                    first,
+                    offset,
+                    forces.force[lane],
+                    &mut out[offset],
+                    forcing,
+                    &mut max_overlap_rel,
+                );
+            }
+        }
+        for offset in grouped..out.len() {
+            self.parcel(
+                first,
+                offset,
+                &mut out[offset],
+                &mut contacts[offset],
+                forcing,
+                &mut max_overlap_rel,
+            );
+        }
+        max_overlap_rel
     }
 
     /// Accelerations of parcels first.. into `out`; the largest relative overlap. Each
@@ -188,18 +242,57 @@ impl<const D: usize> Kernel<'_, D> {
     ) -> f64 {
         let mut max_overlap_rel = 0.0f64;
         for (offset, (a, contacts)) in out.iter_mut().zip(contacts).enumerate() {
-            let i = first + offset;
-            let begin = self.neighbours.start[i] as usize;
-            let end = self.neighbours.start[i + 1] as usize;
-            let force = if f64::from(*contacts) >= MASKED_FROM * (end - begin) as f64 {
-                self.pair_forces::<true>(i, begin..end, contacts, &mut max_overlap_rel)
-            } else {
-                self.pair_forces::<false>(i, begin..end, contacts, &mut max_overlap_rel)
-            };
-            self.finish(i, force, a, &mut max_overlap_rel);
-            forcing.apply(offset, a, self.velocity[i], self.mass[i], self.tau);
+            self.parcel(first, offset, a, contacts, forcing, &mut max_overlap_rel);
         }
         max_overlap_rel
+    }
+
+    /// The acceleration of parcel `first + offset` (offset in its chunk) into `a`, its pair
+    /// loop masked or branching by its `contacts` of the last call, which it replaces.
+    #[inline(always)]
+    fn parcel<F: ChunkForcing<D>>(
+        &self,
+        first: usize,
+        offset: usize,
+        a: &mut [f64; D],
+        contacts: &mut u8,
+        forcing: &mut F,
+        max_overlap_rel: &mut f64,
+    ) {
+        let i = first + offset;
+        let begin = self.neighbours.start[i] as usize;
+        let end = self.neighbours.start[i + 1] as usize;
+        let force = if self.runs_masked(i, *contacts) {
+            self.pair_forces::<true>(i, begin..end, contacts, max_overlap_rel)
+        } else {
+            self.pair_forces::<false>(i, begin..end, contacts, max_overlap_rel)
+        };
+        self.finish_parcel(first, offset, force, a, forcing, max_overlap_rel);
+    }
+
+    /// Whether parcel i runs its pair loop masked: it had at least [`MASKED_FROM`] of its
+    /// listed neighbours in contact (`contacts`) at the last evaluation.
+    #[inline(always)]
+    fn runs_masked(&self, i: usize, contacts: u8) -> bool {
+        let listed = self.neighbours.start[i + 1] - self.neighbours.start[i];
+        f64::from(contacts) >= MASKED_FROM * f64::from(listed)
+    }
+
+    /// Adds the walls' forces and the forcing to the pair `force` of parcel `first + offset`
+    /// and writes its acceleration into `a`.
+    #[inline(always)]
+    fn finish_parcel<F: ChunkForcing<D>>(
+        &self,
+        first: usize,
+        offset: usize,
+        force: [f64; D],
+        a: &mut [f64; D],
+        forcing: &mut F,
+        max_overlap_rel: &mut f64,
+    ) {
+        let i = first + offset;
+        self.finish(i, force, a, max_overlap_rel);
+        forcing.apply(offset, a, self.velocity[i], self.mass[i], self.tau);
     }
 
     /// Σ_j F_ij over parcel i's list entries `entries`, every entry evaluated and the
@@ -266,10 +359,16 @@ impl<const D: usize> Kernel<'_, D> {
                 let sum = force[k] + magnitude * separation[k];
                 force[k] = if touching { sum } else { force[k] };
             }
-            // a non-touching pair has overlap ≤ 0 and never raises the maximum
+            // The maximum of overlap/smaller, whatever the order of the pairs (as the lanes
+            // take it): the product is a cheap filter, a margin of 4 ulp below the maximum so
+            // that it passes every pair whose quotient could exceed it. A non-touching pair
+            // has overlap ≤ 0 and never raises the maximum.
             let smaller = if dj < di { dj } else { di };
-            if overlap > *max_overlap_rel * smaller {
-                *max_overlap_rel = overlap / smaller;
+            if overlap > NEAR_MAXIMUM * *max_overlap_rel * smaller {
+                let relative = overlap / smaller;
+                if relative > *max_overlap_rel {
+                    *max_overlap_rel = relative;
+                }
             }
         }
         *contacts = touching_count.min(u32::from(u8::MAX)) as u8;
@@ -357,58 +456,112 @@ mod tests {
         (parcels, domain)
     }
 
-    /// The masked and the branching pair loops give the same accelerations and the same
-    /// largest overlap, bit for bit, with and without tension, in 2D and 3D: the choice
-    /// between them ([`PairLoops`]) is one of speed only.
-    fn masked_and_branching_agree<const D: usize>() {
-        let (mut parcels, domain) = dense_bed::<D>(1500);
+    /// What one pass of the kernel gives: the largest relative overlap, the accelerations
+    /// and the contacts counted.
+    type Pass<const D: usize> = (f64, Vec<[f64; D]>, Vec<u8>);
+
+    /// One pass of the kernel over a dense bed (1501 parcels: a chunk not a multiple of four)
+    /// for each contact law, with and without tension: `run(kernel, n)` gives the pass.
+    fn on_dense_bed<const D: usize>(
+        mut run: impl FnMut(&Kernel<D>, usize) -> Pass<D>,
+    ) -> Vec<Pass<D>> {
+        let (parcels, domain) = dense_bed::<D>(1501);
+        let mut passes = Vec::new();
         for law in [
             ContactLaw::new(2.25e7, 0.6),
             ContactLaw::without_tension(2.25e7, 0.6),
         ] {
+            let mut parcels = parcels.clone();
             let grid = CellGrid::new(&domain, 1.1e-3, 4 * parcels.len());
             let (neighbours, _) = NeighbourList::build(&mut parcels, &domain, &grid, 1e-4);
             let damping = pair_damping(&parcels, &neighbours, &law);
-            let chunks = parcels.len().div_ceil(CHUNK);
-            let mut run = |contacts: u8| {
-                let mut loops = PairLoops {
-                    contacts: vec![contacts; parcels.len()],
-                };
-                let forcing = rayon::iter::repeat_n(Damped(3.0), chunks);
-                let worst = accelerate(
-                    &mut parcels,
-                    &neighbours,
-                    &damping,
-                    &law,
-                    &domain,
-                    forcing,
-                    1e-8,
-                    &mut loops,
-                );
-                (worst, parcels.acceleration.clone(), loops.contacts)
+            let kernel = Kernel {
+                position: &parcels.position,
+                velocity: &parcels.velocity,
+                diameter: &parcels.diameter,
+                mass: &parcels.mass,
+                neighbours: &neighbours,
+                damping: &damping,
+                law: &law,
+                walls: &domain.walls,
+                images: Images::of(&domain),
+                tau: 1e-8,
             };
-            let (branching, masked) = (run(0), run(u8::MAX));
-            assert!(branching.0 > 0.05, "the bed overlaps: {}", branching.0);
-            assert_eq!(branching.0.to_bits(), masked.0.to_bits());
-            assert_eq!(branching.2, masked.2, "the same contacts counted");
-            let touching = branching.2.iter().filter(|&&c| c > 0).count();
+            let pass = run(&kernel, parcels.len());
+            assert!(pass.0 > 0.05, "the bed overlaps: {}", pass.0);
+            let touching = pass.2.iter().filter(|&&c| c > 0).count();
             assert!(touching > parcels.len() / 2 && touching < parcels.len());
-            let contacts: usize = branching.2.iter().map(|&c| usize::from(c)).sum();
+            let contacts: usize = pass.2.iter().map(|&c| usize::from(c)).sum();
             assert!(
                 contacts < neighbours.index.len(),
                 "listed pairs that do not touch"
             );
-            for (b, m) in branching.1.iter().zip(&masked.1) {
+            passes.push(pass);
+        }
+        passes
+    }
+
+    /// The scalar kernel, every parcel's loop masked (`contacts` 255) or branching (0).
+    fn scalar<const D: usize>(contacts: u8) -> impl FnMut(&Kernel<D>, usize) -> Pass<D> {
+        move |kernel, n| {
+            let (mut a, mut counted) = (vec![[0.0; D]; n], vec![contacts; n]);
+            let worst = kernel.chunk(0, &mut a, &mut counted, &mut Damped(3.0));
+            (worst, a, counted)
+        }
+    }
+
+    fn assert_same<const D: usize>(left: &[Pass<D>], right: &[Pass<D>]) {
+        for (l, r) in left.iter().zip(right) {
+            assert_eq!(l.0.to_bits(), r.0.to_bits(), "the largest overlap");
+            assert_eq!(l.2, r.2, "the same contacts counted");
+            for (a, b) in l.1.iter().zip(&r.1) {
                 for k in 0..D {
-                    assert_eq!(b[k].to_bits(), m[k].to_bits());
+                    assert_eq!(a[k].to_bits(), b[k].to_bits());
                 }
             }
         }
+    }
+
+    /// The masked and the branching pair loops give the same accelerations and the same
+    /// largest overlap, bit for bit, with and without tension, in 2D and 3D: the choice
+    /// between them ([`PairLoops`]) is one of speed only.
+    fn masked_and_branching_agree<const D: usize>() {
+        assert_same(
+            &on_dense_bed::<D>(scalar(0)),
+            &on_dense_bed::<D>(scalar(u8::MAX)),
+        );
     }
 
     #[test]
     fn masked_and_branching_pair_loops_agree_bit_for_bit() {
         masked_and_branching_agree::<2>();
         masked_and_branching_agree::<3>();
+    }
+
+    /// The pair loops of four parcels in the lanes of an AVX2 register (every group in the
+    /// lanes, the last parcel of 1501 alone) give the scalar loop's accelerations, contacts
+    /// and largest overlap bit for bit, in 2D and 3D, with and without tension.
+    #[cfg(target_arch = "x86_64")]
+    fn lanes_and_scalar_agree<const D: usize>() {
+        if !(std::arch::is_x86_feature_detected!("avx2")
+            && std::arch::is_x86_feature_detected!("fma"))
+        {
+            eprintln!("no AVX2 and FMA on this CPU: the lanes are not used, nor tested");
+            return;
+        }
+        let lanes = on_dense_bed::<D>(|kernel, n| {
+            let (mut a, mut counted) = (vec![[0.0; D]; n], vec![u8::MAX; n]);
+            // SAFETY: the CPU has AVX2 and FMA (tested above).
+            let worst = unsafe { kernel.chunk_avx2(0, &mut a, &mut counted, &mut Damped(3.0)) };
+            (worst, a, counted)
+        });
+        assert_same(&on_dense_bed::<D>(scalar(0)), &lanes);
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn lanes_and_scalar_pair_loops_agree_bit_for_bit() {
+        lanes_and_scalar_agree::<2>();
+        lanes_and_scalar_agree::<3>();
     }
 }
