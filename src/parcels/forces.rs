@@ -189,16 +189,8 @@ impl<const D: usize> Kernel<'_, D> {
             {
                 // a loose group: the branch skips the square root and division of the pairs
                 // that do not touch, which the lanes would compute
-                for offset in group..group + lanes::LANES {
-                    self.parcel(
-                        first,
-                        offset,
-                        &mut out[offset],
-                        &mut contacts[offset],
-                        forcing,
-                        &mut max_overlap_rel,
-                    );
-                }
+                let parcels = group..group + lanes::LANES;
+                self.one_by_one(first, parcels, out, contacts, forcing, &mut max_overlap_rel);
                 continue;
             }
             // SAFETY: AVX2 is enabled here, and the group's four parcels exist.
@@ -216,16 +208,8 @@ impl<const D: usize> Kernel<'_, D> {
                 );
             }
         }
-        for offset in grouped..out.len() {
-            self.parcel(
-                first,
-                offset,
-                &mut out[offset],
-                &mut contacts[offset],
-                forcing,
-                &mut max_overlap_rel,
-            );
-        }
+        let rest = grouped..out.len();
+        self.one_by_one(first, rest, out, contacts, forcing, &mut max_overlap_rel);
         max_overlap_rel
     }
 
@@ -241,10 +225,26 @@ impl<const D: usize> Kernel<'_, D> {
         forcing: &mut F,
     ) -> f64 {
         let mut max_overlap_rel = 0.0f64;
-        for (offset, (a, contacts)) in out.iter_mut().zip(contacts).enumerate() {
-            self.parcel(first, offset, a, contacts, forcing, &mut max_overlap_rel);
-        }
+        let all = 0..out.len();
+        self.one_by_one(first, all, out, contacts, forcing, &mut max_overlap_rel);
         max_overlap_rel
+    }
+
+    /// [`Kernel::parcel`] for each of the chunk's parcels `offsets`, in order.
+    #[inline(always)]
+    fn one_by_one<F: ChunkForcing<D>>(
+        &self,
+        first: usize,
+        offsets: std::ops::Range<usize>,
+        out: &mut [[f64; D]],
+        contacts: &mut [u8],
+        forcing: &mut F,
+        max_overlap_rel: &mut f64,
+    ) {
+        for offset in offsets {
+            let (a, contacts) = (&mut out[offset], &mut contacts[offset]);
+            self.parcel(first, offset, a, contacts, forcing, max_overlap_rel);
+        }
     }
 
     /// The acceleration of parcel `first + offset` (offset in its chunk) into `a`, its pair
