@@ -48,11 +48,11 @@ pub fn all() -> Vec<Builtin> {
 fn collect(dir: &'static Dir<'static>, out: &mut Vec<Builtin>) {
     for file in dir.files() {
         let path = file.path();
-        if path.extension().is_some_and(|e| e == "toml") {
-            if let Some(text) = file.contents_utf8() {
-                let name = path.with_extension("").to_string_lossy().replace('\\', "/");
-                out.push(Builtin { name, text });
-            }
+        if path.extension().is_some_and(|e| e == "toml")
+            && let Some(text) = file.contents_utf8()
+        {
+            let name = path.with_extension("").to_string_lossy().replace('\\', "/");
+            out.push(Builtin { name, text });
         }
     }
     for sub in dir.dirs() {

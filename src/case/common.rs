@@ -160,14 +160,14 @@ impl<M: ShockModel> Shock<M> {
     /// The checks of the keys both models have, the face pressure against `gas.P0`.
     pub(super) fn validate(&self, gas: &GasProperties) -> Result<(), Invalid> {
         gas.require_mach("shock.mach", self.mach)?;
-        if let Some(bar) = self.p_r_bar {
-            if !(bar * 1e5 > gas.p0 && bar.is_finite()) {
-                return Err(Invalid::new(
-                    "shock.P_r_bar",
-                    num(bar),
-                    format!("must be above gas.P0 ({} bar)", gas.p0 / 1e5),
-                ));
-            }
+        if let Some(bar) = self.p_r_bar
+            && !(bar * 1e5 > gas.p0 && bar.is_finite())
+        {
+            return Err(Invalid::new(
+                "shock.P_r_bar",
+                num(bar),
+                format!("must be above gas.P0 ({} bar)", gas.p0 / 1e5),
+            ));
         }
         Ok(())
     }
@@ -242,14 +242,14 @@ impl<M: NumericsModel> Numerics<M> {
 
     /// The checks of the DEM's keys, the skin against the largest parcel diameter `d_max`.
     pub(super) fn validate_dem(&self, d_max: f64) -> Result<(), Invalid> {
-        if let Some(&fraction) = self.dt_fraction.get() {
-            if !(fraction > 0.0 && fraction <= 0.2) {
-                return Err(Invalid::new(
-                    "numerics.dt_fraction",
-                    fraction,
-                    "must lie in (0, 0.2] (Δt as a fraction of the contact time)",
-                ));
-            }
+        if let Some(&fraction) = self.dt_fraction.get()
+            && !(fraction > 0.0 && fraction <= 0.2)
+        {
+            return Err(Invalid::new(
+                "numerics.dt_fraction",
+                fraction,
+                "must lie in (0, 0.2] (Δt as a fraction of the contact time)",
+            ));
         }
         if let Some(&skin) = self.skin.get() {
             require_positive("numerics.skin", skin)?;

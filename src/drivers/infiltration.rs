@@ -118,16 +118,15 @@ impl<R: Rows> Outputs<'_, R> {
     /// A `history.csv` row, once per time, where the front tail has a plateau.
     fn plateau(&mut self, sim: &Simulation) -> Result<()> {
         let t = sim.time();
-        if let Some(theta) = diagnostics::plateau(self.problem, &sim.pressure, t) {
-            if self
+        if let Some(theta) = diagnostics::plateau(self.problem, &sim.pressure, t)
+            && self
                 .plateau_history
                 .last()
                 .is_none_or(|&(last, _)| t > last)
-            {
-                self.history
-                    .row(&[t, self.problem.front.position(t), theta])?;
-                self.plateau_history.push((t, theta));
-            }
+        {
+            self.history
+                .row(&[t, self.problem.front.position(t), theta])?;
+            self.plateau_history.push((t, theta));
         }
         Ok(())
     }

@@ -192,7 +192,9 @@ impl Simulation {
     fn step_explicit(&mut self) -> Result<()> {
         loop {
             let faces = self.active_faces();
-            let sample = (self.steps % STABILITY_SAMPLE == 0)
+            let sample = self
+                .steps
+                .is_multiple_of(STABILITY_SAMPLE)
                 .then(|| explicit::stability(&self.column, &self.pressure, faces).number);
             let exceeded = explicit::step(&self.column, &self.pressure, &mut self.scratch, faces);
             if !exceeded {

@@ -70,12 +70,12 @@ impl Progress {
     pub fn set(&mut self, position: u64) {
         if let Some(bar) = &self.bar {
             bar.set_position(position);
-        } else if let Some((label, last)) = &mut self.log {
-            if last.elapsed() >= LOG_INTERVAL {
-                *last = Instant::now();
-                let done = position as f64 / self.total.max(1) as f64;
-                eprintln!("{label}: {:.0}%{}", 100.0 * done, eta(self.start, done));
-            }
+        } else if let Some((label, last)) = &mut self.log
+            && last.elapsed() >= LOG_INTERVAL
+        {
+            *last = Instant::now();
+            let done = position as f64 / self.total.max(1) as f64;
+            eprintln!("{label}: {:.0}%{}", 100.0 * done, eta(self.start, done));
         }
     }
 
@@ -85,11 +85,11 @@ impl Progress {
         if let Some(bar) = &self.bar {
             bar.set_position(position);
             bar.set_message(format!("{} {detail}", self.label));
-        } else if let Some((label, last)) = &mut self.log {
-            if last.elapsed() >= LOG_INTERVAL {
-                *last = Instant::now();
-                eprintln!("{label}: {detail}");
-            }
+        } else if let Some((label, last)) = &mut self.log
+            && last.elapsed() >= LOG_INTERVAL
+        {
+            *last = Instant::now();
+            eprintln!("{label}: {detail}");
         }
     }
 

@@ -108,9 +108,11 @@ const NEAR_MAXIMUM: f64 = 1.0 - 2.0 * f64::EPSILON;
 /// list; `loops` picks each parcel's pair loop and is updated for the next call.
 ///
 /// Each parcel sums its own neighbours in list order, so the result does not depend on
-/// the number of threads. On x86-64 with AVX2 and FMA, each chunk runs the same source
-/// compiled for those instructions (picked at run time; a closure does not inherit a
-/// function's target features, so the dispatch sits inside the parallel loop).
+/// the number of threads. On x86-64 with AVX2 and FMA (and AVX-512 where the CPU has it),
+/// each chunk runs the same source compiled for those instructions, the pair loops of a
+/// mostly-touching group in the lanes of a register ([`lanes`]), with the same bits (picked
+/// at run time; a closure does not inherit a function's target features, so the dispatch
+/// sits inside the parallel loop).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn accelerate<const D: usize, F: ChunkForcing<D>>(
     parcels: &mut Parcels<D>,
@@ -137,6 +139,8 @@ pub(crate) fn accelerate<const D: usize, F: ChunkForcing<D>>(
     #[cfg(target_arch = "x86_64")]
     let fast =
         std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma");
+    #[cfg(target_arch = "x86_64")]
+    let fast512 = fast && std::arch::is_x86_feature_detected!("avx512f");
     loops.contacts.resize(parcels.len(), 0);
     parcels
         .acceleration
@@ -146,6 +150,11 @@ pub(crate) fn accelerate<const D: usize, F: ChunkForcing<D>>(
         .enumerate()
         .map(|(chunk, ((out, contacts), mut forcing))| {
             #[cfg(target_arch = "x86_64")]
+            if fast512 {
+                // SAFETY: the CPU supports the features the function is compiled for.
+                return unsafe { kernel.chunk_avx512(chunk * CHUNK, out, contacts, &mut forcing) };
+            }
+            #[cfg(target_arch = "x86_64")]
             if fast {
                 // SAFETY: the CPU supports the features the function is compiled for.
                 return unsafe { kernel.chunk_avx2(chunk * CHUNK, out, contacts, &mut forcing) };
@@ -153,6 +162,25 @@ pub(crate) fn accelerate<const D: usize, F: ChunkForcing<D>>(
             kernel.chunk(chunk * CHUNK, out, contacts, &mut forcing)
         })
         .reduce(|| 0.0, f64::max)
+}
+
+/// A [`Kernel::chunk_in_lanes`] compiled for the instructions `features`, with the lanes `L`.
+macro_rules! chunk_for {
+    ($(#[$doc:meta])* $name:ident, $features:literal, $lanes:ty) => {
+        $(#[$doc])*
+        #[cfg(target_arch = "x86_64")]
+        #[target_feature(enable = $features)]
+        unsafe fn $name<F: ChunkForcing<D>>(
+            &self,
+            first: usize,
+            out: &mut [[f64; D]],
+            contacts: &mut [u8],
+            forcing: &mut F,
+        ) -> f64 {
+            // SAFETY: compiled for the lanes' instructions.
+            unsafe { self.chunk_in_lanes::<$lanes, F>(first, out, contacts, forcing) }
+        }
+    };
 }
 
 /// Read-only inputs of the force pass.
@@ -170,11 +198,25 @@ struct Kernel<'a, const D: usize> {
 }
 
 impl<const D: usize> Kernel<'_, D> {
-    /// [`Kernel::chunk`] compiled for AVX2 and FMA, the pair loops of four parcels at a
-    /// time in the lanes of a register ([`lanes`]; the same bits), the rest one by one.
+    chunk_for! {
+        /// [`Kernel::chunk`] compiled for AVX2 and FMA, the pair loops of four parcels at a
+        /// time in the lanes of a register ([`lanes`]; the same bits).
+        chunk_avx2, "avx2,fma", lanes::Avx2
+    }
+
+    chunk_for! {
+        /// The same with AVX-512, eight parcels at a time.
+        chunk_avx512, "avx512f,avx2,fma", lanes::Avx512
+    }
+
+    /// [`Kernel::chunk`] with the pair loops of each group of `L::LANES` parcels in the
+    /// lanes of a register where one of them runs masked, the rest one by one.
+    ///
+    /// # Safety
+    /// The caller is compiled for L's instructions.
     #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2,fma")]
-    unsafe fn chunk_avx2<F: ChunkForcing<D>>(
+    #[inline(always)]
+    unsafe fn chunk_in_lanes<L: lanes::Lanes, F: ChunkForcing<D>>(
         &self,
         first: usize,
         out: &mut [[f64; D]],
@@ -182,20 +224,22 @@ impl<const D: usize> Kernel<'_, D> {
         forcing: &mut F,
     ) -> f64 {
         let mut max_overlap_rel = 0.0f64;
-        let grouped = out.len() / lanes::LANES * lanes::LANES;
-        for group in (0..grouped).step_by(lanes::LANES) {
-            if !(group..group + lanes::LANES)
+        let grouped = out.len() / L::LANES * L::LANES;
+        for group in (0..grouped).step_by(L::LANES) {
+            let parcels = group..group + L::LANES;
+            if !parcels
+                .clone()
                 .any(|offset| self.runs_masked(first + offset, contacts[offset]))
             {
                 // a loose group: the branch skips the square root and division of the pairs
                 // that do not touch, which the lanes would compute
-                let parcels = group..group + lanes::LANES;
                 self.one_by_one(first, parcels, out, contacts, forcing, &mut max_overlap_rel);
                 continue;
             }
-            // SAFETY: AVX2 is enabled here, and the group's four parcels exist.
-            let forces = unsafe { self.group_pair_forces(first + group, &mut max_overlap_rel) };
-            for lane in 0..lanes::LANES {
+            // SAFETY: compiled for L, and the group's parcels exist.
+            let forces =
+                unsafe { self.group_pair_forces::<L>(first + group, &mut max_overlap_rel) };
+            for lane in 0..L::LANES {
                 let offset = group + lane;
                 contacts[offset] = forces.contacts[lane];
                 self.finish_parcel(
@@ -538,24 +582,38 @@ mod tests {
         masked_and_branching_agree::<3>();
     }
 
-    /// The pair loops of four parcels in the lanes of an AVX2 register (every group in the
-    /// lanes, the last parcel of 1501 alone) give the scalar loop's accelerations, contacts
-    /// and largest overlap bit for bit, in 2D and 3D, with and without tension.
+    /// The pair loops of four parcels in the lanes of an AVX2 register, and of eight in
+    /// AVX-512 (every group in the lanes, the last parcels of 1501 alone), give the scalar
+    /// loop's accelerations, contacts and largest overlap bit for bit, in 2D and 3D, with and
+    /// without tension.
     #[cfg(target_arch = "x86_64")]
     fn lanes_and_scalar_agree<const D: usize>() {
-        if !(std::arch::is_x86_feature_detected!("avx2")
-            && std::arch::is_x86_feature_detected!("fma"))
-        {
-            eprintln!("no AVX2 and FMA on this CPU: the lanes are not used, nor tested");
-            return;
+        let avx2 = std::arch::is_x86_feature_detected!("avx2")
+            && std::arch::is_x86_feature_detected!("fma");
+        let detected = |feature: &str| match feature {
+            "avx2" => avx2,
+            _ => avx2 && std::arch::is_x86_feature_detected!("avx512f"),
+        };
+        let scalar = on_dense_bed::<D>(scalar(0));
+        for feature in ["avx2", "avx512f"] {
+            if !detected(feature) {
+                eprintln!("no {feature} on this CPU: its lanes are not used, nor tested");
+                continue;
+            }
+            let lanes = on_dense_bed::<D>(|kernel, n| {
+                let (mut a, mut counted) = (vec![[0.0; D]; n], vec![u8::MAX; n]);
+                let mut forcing = Damped(3.0);
+                // SAFETY: the CPU has the features (tested above).
+                let worst = unsafe {
+                    match feature {
+                        "avx2" => kernel.chunk_avx2(0, &mut a, &mut counted, &mut forcing),
+                        _ => kernel.chunk_avx512(0, &mut a, &mut counted, &mut forcing),
+                    }
+                };
+                (worst, a, counted)
+            });
+            assert_same(&scalar, &lanes);
         }
-        let lanes = on_dense_bed::<D>(|kernel, n| {
-            let (mut a, mut counted) = (vec![[0.0; D]; n], vec![u8::MAX; n]);
-            // SAFETY: the CPU has AVX2 and FMA (tested above).
-            let worst = unsafe { kernel.chunk_avx2(0, &mut a, &mut counted, &mut Damped(3.0)) };
-            (worst, a, counted)
-        });
-        assert_same(&on_dense_bed::<D>(scalar(0)), &lanes);
     }
 
     #[cfg(target_arch = "x86_64")]
