@@ -322,21 +322,39 @@ impl<const D: usize> Kernel<'_, D> {
         f64::from(contacts) >= MASKED_FROM * f64::from(listed)
     }
 
-    /// Adds the walls' forces and the forcing to the pair `force` of parcel `first + offset`
-    /// and writes its acceleration into `a`.
+    /// Adds the walls' forces (and their overlaps to `max_overlap_rel`) and the forcing to
+    /// the pair `force` of parcel `first + offset` and writes its acceleration into `a`.
     #[inline(always)]
     fn finish_parcel<F: ChunkForcing<D>>(
         &self,
         first: usize,
         offset: usize,
-        force: [f64; D],
+        mut force: [f64; D],
         a: &mut [f64; D],
         forcing: &mut F,
         max_overlap_rel: &mut f64,
     ) {
         let i = first + offset;
-        self.finish(i, force, a, max_overlap_rel);
-        forcing.apply(offset, a, self.velocity[i], self.mass[i], self.tau);
+        let (xi, vi, di, mi) = (
+            self.position[i],
+            self.velocity[i],
+            self.diameter[i],
+            self.mass[i],
+        );
+        for wall in self.walls.iter() {
+            let overlap = 0.5 * di - wall.distance(xi[wall.axis]);
+            if overlap > 0.0 {
+                let normal_velocity = wall.normal_sign * (vi[wall.axis] - wall.velocity);
+                let magnitude = self.law.normal_force(overlap, normal_velocity, mi);
+                force[wall.axis] += wall.normal_sign * magnitude;
+                *max_overlap_rel = max_overlap_rel.max(overlap / di);
+            }
+        }
+        let inverse_mass = 1.0 / mi;
+        for k in 0..D {
+            a[k] = force[k] * inverse_mass;
+        }
+        forcing.apply(offset, a, vi, mi, self.tau);
     }
 
     /// Σ_j F_ij over parcel i's list entries `entries`, every entry evaluated and the
@@ -417,30 +435,6 @@ impl<const D: usize> Kernel<'_, D> {
         }
         *contacts = touching_count.min(u32::from(u8::MAX)) as u8;
         force
-    }
-
-    /// Adds the wall forces on parcel i to its pair `force` and writes the acceleration.
-    #[inline(always)]
-    fn finish(&self, i: usize, mut force: [f64; D], a: &mut [f64; D], max_overlap_rel: &mut f64) {
-        let (xi, vi, di, mi) = (
-            self.position[i],
-            self.velocity[i],
-            self.diameter[i],
-            self.mass[i],
-        );
-        let inverse_mass = 1.0 / mi;
-        for wall in self.walls.iter() {
-            let overlap = 0.5 * di - wall.distance(xi[wall.axis]);
-            if overlap > 0.0 {
-                let normal_velocity = wall.normal_sign * (vi[wall.axis] - wall.velocity);
-                let magnitude = self.law.normal_force(overlap, normal_velocity, mi);
-                force[wall.axis] += wall.normal_sign * magnitude;
-                *max_overlap_rel = max_overlap_rel.max(overlap / di);
-            }
-        }
-        for k in 0..D {
-            a[k] = force[k] * inverse_mass;
-        }
     }
 }
 
