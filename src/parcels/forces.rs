@@ -478,7 +478,7 @@ mod tests {
 
     /// Parcels of U(0.5, 1) mm at random in a box with walls on axis 0 and periodic axes
     /// beyond, dense enough that most have several contacts and some none.
-    fn dense_bed<const D: usize>(count: usize) -> (Parcels<D>, Domain<D>) {
+    fn dense_bed<const D: usize>(count: usize, speed: f64) -> (Parcels<D>, Domain<D>) {
         let mut periodic = [true; D];
         periodic[0] = false;
         let side = 0.75e-3 * (count as f64 * 0.9).powf(1.0 / D as f64);
@@ -487,7 +487,7 @@ mod tests {
         let mut parcels = Parcels::new();
         for _ in 0..count {
             let position = std::array::from_fn(|_| random.uniform_in(0.0, side));
-            let velocity = std::array::from_fn(|_| random.uniform_in(-1.0, 1.0));
+            let velocity = std::array::from_fn(|_| random.uniform_in(-speed, speed));
             let d = random.uniform_in(0.5e-3, 1e-3);
             parcels.push(position, velocity, d, 2500.0 * d * d * d, d);
         }
@@ -499,17 +499,22 @@ mod tests {
     type Pass<const D: usize> = (f64, Vec<[f64; D]>, Vec<u8>);
 
     /// One pass of the kernel over a dense bed (1501 parcels: a chunk not a multiple of four)
-    /// for each contact law, with and without tension: `run(kernel, n)` gives the pass.
+    /// for each contact law, with and without tension, and for two speeds: 1 m/s, where the
+    /// spring dominates the pair force, and 1 km/s, where the dashpot is of its size (so
+    /// the last bit of either term shows in the sum): `run(kernel, n)` gives the pass.
     fn on_dense_bed<const D: usize>(
         mut run: impl FnMut(&Kernel<D>, usize) -> Pass<D>,
     ) -> Vec<Pass<D>> {
-        let (parcels, domain) = dense_bed::<D>(1501);
         let mut passes = Vec::new();
-        for law in [
-            ContactLaw::new(2.25e7, 0.6),
-            ContactLaw::without_tension(2.25e7, 0.6),
-        ] {
-            let mut parcels = parcels.clone();
+        for (speed, law) in [1.0, 1e3].into_iter().flat_map(|speed| {
+            [
+                ContactLaw::new(2.25e7, 0.6),
+                ContactLaw::without_tension(2.25e7, 0.6),
+            ]
+            .map(|law| (speed, law))
+        }) {
+            let (parcels, domain) = dense_bed::<D>(1501, speed);
+            let mut parcels = parcels;
             let grid = CellGrid::new(&domain, 1.1e-3, 4 * parcels.len());
             let (neighbours, _) = NeighbourList::build(&mut parcels, &domain, &grid, 1e-4);
             let damping = pair_damping(&parcels, &neighbours, &law);
