@@ -134,6 +134,23 @@ fn restart_gives_bit_for_bit_the_uninterrupted_profiles() {
         v
     };
     assert_eq!(summary(&full), summary(&rest));
+    // ... and so do its clocks: the loop's steps hold the gas, the parcels and the
+    // coupling, whose seconds the checkpoint carries, so its wall_seconds must too.
+    for d in [&full, &half, &rest] {
+        let v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(d.join("summary.json")).unwrap())
+                .unwrap();
+        let parts: f64 = ["gas", "parcels", "coupling"]
+            .iter()
+            .map(|k| v["seconds"][k].as_f64().unwrap())
+            .sum();
+        let wall = v["wall_seconds"].as_f64().unwrap();
+        assert!(
+            wall >= parts,
+            "{}: wall_seconds {wall} below its parts' {parts}",
+            d.display()
+        );
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -94,11 +94,29 @@ pub struct Finish {
     pub steps: u64,
 }
 
-/// The loop's position in the schedule, as a checkpoint keeps it.
+/// The loop's position in the schedule, as a checkpoint keeps it, and its clock so far.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Cursor {
     /// Time of the next history record (s); +∞ with no regular history.
     pub next_history: f64,
+    /// Seconds this loop has spent in the model's steps so far.
+    pub step_seconds: f64,
+    /// Seconds this loop has spent in the observers' calls so far.
+    pub observer_seconds: f64,
+}
+
+/// The loop's wall clock: when it started and the seconds spent in the model's steps.
+struct Clock {
+    start: Instant,
+    step_seconds: f64,
+}
+
+impl Clock {
+    /// (step seconds, observer seconds) so far.
+    fn split(&self) -> (f64, f64) {
+        let total = self.start.elapsed().as_secs_f64();
+        (self.step_seconds, total - self.step_seconds)
+    }
 }
 
 /// What a model's driver writes, called by the loop at the scheduled events.
@@ -284,9 +302,12 @@ impl Position {
         }
     }
 
-    fn cursor(&self, schedule: &Schedule) -> Cursor {
+    fn cursor(&self, schedule: &Schedule, clock: &Clock) -> Cursor {
+        let (step_seconds, observer_seconds) = clock.split();
         Cursor {
             next_history: self.history_time(schedule),
+            step_seconds,
+            observer_seconds,
         }
     }
 
@@ -355,6 +376,7 @@ impl Position {
         model: &M,
         schedule: &Schedule,
         observer: &mut impl Observer<M>,
+        clock: &Clock,
     ) -> Result<()> {
         let (Some(interval), t) = (schedule.checkpoint_interval, model.time()) else {
             return Ok(());
@@ -365,7 +387,7 @@ impl Position {
         while self.next_checkpoint <= t * (1.0 + LANDING) {
             self.next_checkpoint += interval;
         }
-        observer.checkpoint(model, self.cursor(schedule))
+        observer.checkpoint(model, self.cursor(schedule, clock))
     }
 }
 
@@ -380,10 +402,12 @@ pub fn run<M: Model>(
     observer: &mut impl Observer<M>,
     progress: &mut Progress,
 ) -> Result<LoopReport> {
-    let loop_start = Instant::now();
+    let mut clock = Clock {
+        start: Instant::now(),
+        step_seconds: 0.0,
+    };
     let first_step = model.steps();
     let mut position = Position::start(model, schedule);
-    let mut step_seconds = 0.0;
     let mut output_due = false;
     let ending = loop {
         if schedule.finished(model) {
@@ -391,14 +415,14 @@ pub fn run<M: Model>(
         }
         let start = Instant::now();
         let stepped = model.advance(position.targets(schedule));
-        step_seconds += start.elapsed().as_secs_f64();
+        clock.step_seconds += start.elapsed().as_secs_f64();
         if let Err(e) = stepped {
             let finish = Finish {
                 ending: Ending::Failed,
                 output_due: false,
                 steps: model.steps() - first_step,
             };
-            observer.finish(model, finish, position.cursor(schedule))?;
+            observer.finish(model, finish, position.cursor(schedule, &clock))?;
             return Err(e);
         }
         let at_end = schedule.finished(model);
@@ -412,7 +436,7 @@ pub fn run<M: Model>(
         if interrupt::requested() {
             break Ending::Interrupted;
         }
-        position.checkpoint(model, schedule, observer)?;
+        position.checkpoint(model, schedule, observer, &clock)?;
     };
     progress.finish();
     let finish = Finish {
@@ -420,12 +444,12 @@ pub fn run<M: Model>(
         output_due,
         steps: model.steps() - first_step,
     };
-    observer.finish(model, finish, position.cursor(schedule))?;
-    let total = loop_start.elapsed().as_secs_f64();
+    observer.finish(model, finish, position.cursor(schedule, &clock))?;
+    let (step_seconds, observer_seconds) = clock.split();
     Ok(LoopReport {
         ending,
         time: model.time(),
         step_seconds,
-        observer_seconds: total - step_seconds,
+        observer_seconds,
     })
 }

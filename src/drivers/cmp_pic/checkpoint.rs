@@ -32,8 +32,9 @@ pub const FILE: &str = "checkpoint.bin";
 /// Format version of the payload: bump it whenever a saved state type changes (version 1
 /// was the hand-written encoding; 3 added the momentum account and the gas's momentum
 /// outflow; 5 the parcels' momentum and the tail's temperature in the history records, and
-/// the parcels' mass in the bed; 6 the plug's state in the history records).
-const VERSION: u32 = 7;
+/// the parcels' mass in the bed; 6 the plug's state in the history records; 7 the bed's
+/// interior φ0; 8 the loop's and the output's seconds so far).
+const VERSION: u32 = 8;
 
 /// Measured quantities of the initial bed (fixed at t = 0, kept across restarts).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -71,6 +72,11 @@ pub struct DriverState {
     pub bed: Bed,
     /// Energy the settled bed kept relative to the packing.
     pub settle_residual: f64,
+    /// Wall-clock seconds the time loop spent in steps so far, over every invocation that
+    /// led here (the summary's `wall_seconds`).
+    pub step_seconds: f64,
+    /// Wall-clock seconds the time loop spent writing output so far (`seconds.output`).
+    pub output_seconds: f64,
 }
 
 /// The keys that fix the grid and the parcel set, with their values: a checkpoint only
@@ -181,7 +187,7 @@ mod tests {
     use crate::parcels::{ContactLaw, Domain, Parcels, Simulation};
 
     /// [`VERSION`] and the FNV-1a of the payload of [`tiny_payload`] in that version.
-    const LAYOUT: (u32, u64) = (7, 0xc877_d2e5_6db4_119f);
+    const LAYOUT: (u32, u64) = (8, 0x50e4_630e_777b_d14d);
 
     /// A payload with every saved type in it, each field a different value.
     fn tiny_payload() -> (CoupledState<2>, DriverState) {
@@ -266,6 +272,8 @@ mod tests {
                 mass: 1.5e-3,
             },
             settle_residual: 1e-7,
+            step_seconds: 14.0,
+            output_seconds: 15.0,
         };
         (CoupledState { gas, dem, coupling }, state)
     }

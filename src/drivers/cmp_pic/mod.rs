@@ -379,6 +379,8 @@ impl<const D: usize> Observer<'_, D> {
             next_record: cursor.next_history,
             snapshots: self.out.snapshot_offset + self.out.snapshots.len() as u64,
             records: self.out.records.clone(),
+            step_seconds: self.start.step_seconds + cursor.step_seconds,
+            output_seconds: self.start.output_seconds + cursor.observer_seconds,
             ..self.start.clone()
         };
         checkpoint::write(&self.checkpoint, self.context.case, sim, &state)
@@ -456,6 +458,8 @@ fn start<const D: usize>(
                 initial_parcel_energy: sim.dem.energy(),
                 bed: bed(case, &sim),
                 settle_residual,
+                step_seconds: 0.0,
+                output_seconds: 0.0,
             };
             Ok((sim, start))
         }
@@ -625,12 +629,12 @@ fn run_in<const D: usize>(
             gas: timing.gas,
             parcels: timing.parcels,
             coupling: timing.coupling,
-            output: report.observer_seconds,
+            output: start.output_seconds + report.observer_seconds,
         },
     };
     Ok(RunReport {
         steps: sim.gas.steps(),
-        wall_seconds: report.step_seconds,
+        wall_seconds: start.step_seconds + report.step_seconds,
         seed: Some(case.initial.seed),
         results: to_map(&results)?,
     })
