@@ -94,7 +94,8 @@ pub fn read<P: DeserializeOwned>(
     let saved_version = u32::from_le_bytes(data[magic..magic + 4].try_into().unwrap_or([0; 4]));
     if saved_version != version {
         return Err(bad(format!(
-            "format version {saved_version}; this shockbed reads version {version}"
+            "format version {saved_version}; this shockbed reads version {version} \
+             (continue the run with the shockbed release that wrote it, or run it afresh)"
         )));
     }
     let (body, tail) = data.split_at(data.len() - 8);
@@ -202,6 +203,7 @@ mod tests {
         assert!(matches!(e, Error::Restart(_)), "{e}");
         let e = read::<Vec<f64>>(&path, 8, 2, &header().identity).unwrap_err();
         assert!(e.to_string().contains("version 7"), "{e}");
+        assert!(e.to_string().contains("release that wrote it"), "{e}");
         // the payload of another type does not decode
         let e = read::<(Vec<f64>, u8)>(&path, 7, 2, &header().identity).unwrap_err();
         assert!(matches!(e, Error::Checkpoint { .. }), "{e}");
