@@ -34,6 +34,33 @@ fn read(path: &Path) -> String {
     std::fs::read_to_string(path).unwrap()
 }
 
+/// Each top-level number of a member's `summary.json`, parsed from its text by the standard
+/// library (exact), is the same f64 as its cell in the first row of `members.csv`: the
+/// statistics read what the run wrote, not a neighbouring float.
+fn every_number_as_written(summary: &str, members: &str) {
+    let mut lines = members.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let first: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let mut compared = 0;
+    for line in summary.lines() {
+        let Some((key, text)) = line.strip_prefix("  \"").and_then(|l| l.split_once("\": ")) else {
+            continue;
+        };
+        let Ok(written) = text.trim_end_matches(',').parse::<f64>() else {
+            continue;
+        };
+        let column = header.iter().position(|h| *h == key).unwrap();
+        let cell: f64 = first[column].parse().unwrap();
+        assert_eq!(
+            cell.to_bits(),
+            written.to_bits(),
+            "{key}: {text} in members.csv as {cell:e}"
+        );
+        compared += 1;
+    }
+    assert!(compared >= 10, "{compared} numbers compared");
+}
+
 #[test]
 fn an_ensemble_gives_the_statistics_of_its_members() {
     let out = temp_dir("ensemble");
@@ -68,6 +95,10 @@ fn an_ensemble_gives_the_statistics_of_its_members() {
     assert!(std > 0.0, "{phi0:?}");
     // one row per member in members.csv
     assert_eq!(read(&out.join("members.csv")).lines().count(), 4);
+    every_number_as_written(
+        &read(&out.join("seed-1/summary.json")),
+        &read(&out.join("members.csv")),
+    );
 
     // Continue it: seed-1 finished (not run again), seed-2 lost its summary (continued in
     // place from its final checkpoint), seed-3 lost everything (run again).
