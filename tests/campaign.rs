@@ -2,8 +2,9 @@
 //! packings on a tiny shock tube. A campaign run again (or with `--restart`) never re-runs
 //! a finished member and continues an interrupted one from its checkpoint, and `--restart
 //! DIR --realizations N` resizes it without re-running a member; running every
-//! member alone (`--member K`) and collecting (`--collect`) gives the sweep's aggregates;
-//! the aggregates are the statistics of the members' summaries.
+//! member alone (`--member K`) and collecting (`--collect`) gives the sweep's aggregates,
+//! and so does a campaign restored from its `members.csv` into another folder; the
+//! aggregates are the statistics of the members' summaries.
 
 mod common;
 
@@ -232,6 +233,70 @@ fn every_member_alone_then_collect_gives_the_sweeps_aggregates() {
         let a = std::fs::read(split.join("plots").join(figure)).unwrap();
         let b = std::fs::read(whole.join("plots").join(figure)).unwrap();
         assert!(a == b, "{figure} differs");
+    }
+}
+
+/// `scripts/campaign-restore.py MEMBERS_CSV DIR` (a campaign moved to another machine by its
+/// members.csv): the finished members written back into an empty folder of the same plan
+/// count as finished, and collected they give the original aggregates byte for byte.
+#[test]
+fn a_campaign_restored_from_its_members_csv_collects_the_same_aggregates() {
+    let whole = common::temp_dir("campaign-original");
+    succeeds(&campaign_args(&whole));
+    let moved = common::temp_dir("campaign-moved");
+    // the plan's folder as another machine starts it: a member run alone writes campaign.json
+    let mut args = campaign_args(&moved);
+    args.extend(["--member".to_string(), "0".to_string()]);
+    succeeds(&args);
+    let manifest = json_file(&moved.join("campaign.json"));
+    let folders: Vec<&str> = manifest["members"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| m["folder"].as_str().unwrap())
+        .collect();
+    std::fs::remove_dir_all(moved.join(folders[0])).unwrap();
+
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/campaign-restore.py");
+    let restore = std::process::Command::new("python3")
+        .arg(&script)
+        .arg(whole.join("members.csv"))
+        .arg(&moved)
+        .output()
+        .expect("this test runs scripts/campaign-restore.py with python3");
+    assert!(
+        restore.status.success(),
+        "{}",
+        String::from_utf8_lossy(&restore.stderr)
+    );
+    assert_eq!(
+        String::from_utf8_lossy(&restore.stdout).trim(),
+        format!(
+            "4 members restored, 0 already finished, in {}",
+            moved.display()
+        )
+    );
+    // the campaign counts them as finished: run again, it runs none of them
+    succeeds(&campaign_args(&moved));
+    for folder in &folders {
+        let member = moved.join(folder);
+        assert!(json_file(&member.join("summary.json"))["restored_from"].is_string());
+        assert!(!member.join("profiles.csv").exists(), "{folder} ran again");
+    }
+    succeeds(&["sweep", "--collect", moved.to_str().unwrap(), "--quiet"]);
+    for file in ["members.csv", "table1.csv"] {
+        assert!(
+            read(&moved.join(file)) == read(&whole.join(file)),
+            "{file} differs"
+        );
+    }
+    for row in ROWS.split(',') {
+        let ensemble = Path::new(row).join("ensemble.json");
+        assert_eq!(
+            json_file(&moved.join(&ensemble)),
+            json_file(&whole.join(&ensemble)),
+            "{row}"
+        );
     }
 }
 
