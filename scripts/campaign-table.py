@@ -1,14 +1,18 @@
 #!/usr/bin/env python3
 """The Markdown table of docs/reproduction.md from a campaign's aggregates, and how many of
-each row's members settled.
+each row's members settled and compacted measurably.
 
 Usage: scripts/campaign-table.py CAMPAIGN_DIR
 
 CAMPAIGN_DIR is a `shockbed sweep --model cmp-pic` folder (its table1.csv and
 members.csv). Each cell is mean ± standard error over the members that have the value,
 with (n = …) where fewer than all of them do, then the theory in brackets: Table 1's
-inputs, the measured fractions ("meas"), the run's own geometry ("own"). Standard library
-only.
+inputs, the measured fractions ("meas"), the run's own geometry ("own"). The last column
+counts the members whose front settled, whose plateau settled, and whose compaction is
+resolved: the jump φ_comp − φ0 (both measured, the run's own geometry) more than twice the
+standard deviation of φ_comp over the steady window. Where it is not, the bed did not
+compact behind a front, and the front's speed, width and spikes measure something else.
+Standard library only.
 """
 
 import csv
@@ -41,21 +45,33 @@ def plain(row, key, digits):
     return "–" if math.isnan(value) else f"{value:.{digits}f}"
 
 
+def compaction_resolved(member):
+    """Whether the member's compaction jump φ_comp − φ0 exceeds twice the standard deviation
+    of φ_comp over its steady window (False where either is missing)."""
+    jump = member["phi_comp_measured"] - member["phi0_measured"]
+    return jump > 2.0 * member["phi_comp_measured_std"]
+
+
 def settled_counts(directory):
-    """Per row, 'k of n / k of n': the finished members (members.csv) whose front and
-    whose plateau settled; an empty dict where the folder has no members.csv."""
+    """Per row, 'k of n / k of n / k of n': the finished members (members.csv) whose front
+    settled, whose plateau settled and whose compaction is resolved; an empty dict where
+    the folder has no members.csv."""
     path = os.path.join(directory, "members.csv")
     if not os.path.isfile(path):
         return {}
     counts = {}
     for m in rows_of(path, keep=("row",)):
-        steady, plateau, n = counts.get(m["row"], (0, 0, 0))
+        steady, plateau, resolved, n = counts.get(m["row"], (0, 0, 0, 0))
         counts[m["row"]] = (
             steady + (m["steady_settled"] == 1),
             plateau + (m["plateau_settled"] == 1),
+            resolved + compaction_resolved(m),
             n + 1,
         )
-    return {row: f"{s} of {n} / {p} of {n}" for row, (s, p, n) in counts.items()}
+    return {
+        row: f"{s} of {n} / {p} of {n} / {c} of {n}"
+        for row, (s, p, c, n) in counts.items()
+    }
 
 
 def main():
@@ -70,7 +86,7 @@ def main():
         "| V_CF m/s (Eq15 T1 / meas / own) | w_CF mm "
         "| θ_plateau (Eq24 iso / non-iso T1; single-phase) | P_up bar (P_r T1; P5) "
         "| velocity spike | T spike | kinematics err | momentum err "
-        "| steady / plateau settled |"
+        "| steady / plateau settled / compaction resolved |"
     )
     print("|" + "---|" * 12)
     for r in rows:
@@ -94,7 +110,7 @@ def main():
             cell(r, "temperature_spike", n, 4),
             cell(r, "check_kinematics.rel_error", n, 3, sign=True),
             cell(r, "check_momentum.rel_error", n, 3, sign=True),
-            settled.get(r["case"], "– / –"),
+            settled.get(r["case"], "– / – / –"),
         ]
         print("| " + " | ".join(columns) + " |")
 
