@@ -16,11 +16,12 @@ member's profiles and history (its row's band figures leave it out). A member fo
 already holds a summary.json is left as it is. Standard library only.
 """
 
-import csv
 import json
 import math
 import os
 import sys
+
+from member_files import rows_of
 
 
 def nested(numbers):
@@ -35,11 +36,8 @@ def nested(numbers):
     return out
 
 
-def value(text):
-    """A members.csv cell as a JSON number, or None (null) where it is empty."""
-    if text == "":
-        return None
-    number = float(text)
+def value(number):
+    """A members.csv number as JSON: None (null) where the cell was empty (NaN)."""
     return None if math.isnan(number) else number
 
 
@@ -47,28 +45,27 @@ def main(members_csv, campaign_dir):
     with open(os.path.join(campaign_dir, "campaign.json")) as f:
         plan = {m["index"]: m for m in json.load(f)["members"]}
     written, kept = 0, 0
-    with open(members_csv) as f:
-        for row in csv.DictReader(f):
-            index = int(row.pop("member"))
-            name = row.pop("row")
-            member = plan.get(index)
-            if member is None or member["row"] != name:
-                sys.exit(
-                    f"{members_csv}: member {index} ({name}) is not member {index} of "
-                    f"{campaign_dir}/campaign.json (another plan?)"
-                )
-            folder = os.path.join(campaign_dir, member["folder"])
-            path = os.path.join(folder, "summary.json")
-            if os.path.exists(path):
-                kept += 1
-                continue
-            summary = nested({k: value(v) for k, v in row.items()})
-            summary["restored_from"] = os.path.abspath(members_csv)
-            os.makedirs(folder, exist_ok=True)
-            with open(path, "w") as out:
-                json.dump(summary, out, indent=2)
-                out.write("\n")
-            written += 1
+    for row in rows_of(members_csv, keep=("member", "row")):
+        index = int(row.pop("member"))
+        name = row.pop("row")
+        member = plan.get(index)
+        if member is None or member["row"] != name:
+            sys.exit(
+                f"{members_csv}: member {index} ({name}) is not member {index} of "
+                f"{campaign_dir}/campaign.json (another plan?)"
+            )
+        folder = os.path.join(campaign_dir, member["folder"])
+        path = os.path.join(folder, "summary.json")
+        if os.path.exists(path):
+            kept += 1
+            continue
+        summary = nested({k: value(v) for k, v in row.items()})
+        summary["restored_from"] = os.path.abspath(members_csv)
+        os.makedirs(folder, exist_ok=True)
+        with open(path, "w") as out:
+            json.dump(summary, out, indent=2)
+            out.write("\n")
+        written += 1
     print(f"{written} members restored, {kept} already finished, in {campaign_dir}")
 
 
