@@ -11,7 +11,7 @@ use shockbed::case::size::{self, Limit};
 use shockbed::case::{self, CaseError, Source, builtin};
 use shockbed::drivers::folder::{self, Claim};
 use shockbed::drivers::{RunContext, ensemble, restart_case, run_case, same_folder};
-use shockbed::drivers::{campaign, sweep};
+use shockbed::drivers::{campaign, resummarize, sweep};
 use shockbed::theory::{self, PaperConstants, TheoryInputs, TheoryRow};
 
 /// Writes a line to standard output; a failed write (a closed pipe) returns from the
@@ -140,6 +140,16 @@ enum Command {
         campaign: CampaignArgs,
         #[command(flatten)]
         options: RunOptions,
+    },
+    /// Recompute the steady-window results in summary.json of the finished cmp-pic runs in
+    /// or below DIR (a run, an ensemble or a campaign) from their final checkpoints, with
+    /// this build's diagnostics; nothing is run again. Rebuild a campaign's aggregates
+    /// afterwards with `sweep --collect DIR`.
+    Resummarize {
+        dir: PathBuf,
+        /// No list of the folders rewritten.
+        #[arg(long)]
+        quiet: bool,
     },
 }
 
@@ -305,6 +315,24 @@ fn execute(command: Command) -> Result<(), Error> {
             Some("infiltration") => sweep_command(&over, out, campaign, &options),
             model => campaign_command(model, &over, out, campaign, &options),
         },
+        Command::Resummarize { dir, quiet } => {
+            let outcome = resummarize::resummarize(&dir)?;
+            if !quiet {
+                for run in &outcome.rewritten {
+                    eprintln!("rewritten: {}", run.join("summary.json").display());
+                }
+                for run in &outcome.without_checkpoint {
+                    eprintln!("kept (no checkpoint.bin): {}", run.display());
+                }
+            }
+            outln!(
+                "{}: {} summaries recomputed, {} without a checkpoint kept as they were",
+                dir.display(),
+                outcome.rewritten.len(),
+                outcome.without_checkpoint.len()
+            );
+            Ok(())
+        }
     }
 }
 

@@ -321,3 +321,51 @@ fn bad_column_and_grid_name_the_key() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `shockbed resummarize DIR`: a finished run's steady-window results recomputed from its
+/// final checkpoint are, byte for byte, the summary the run wrote (here with a plateau
+/// window of more than 9 records to recompute, and a last state that falls between two
+/// records); a finished run without a checkpoint (restored from a campaign's members.csv)
+/// is kept as it was, and a folder with no cmp-pic run is refused (exit code 2).
+#[test]
+fn resummarize_recomputes_a_finished_runs_summary_from_its_checkpoint() {
+    let dir = scratch("resummarize");
+    let ensemble = dir.join("ensemble");
+    let run = ensemble.join("seed-1");
+    let longer = [
+        "column.length=0.04",
+        "time.t_end=1.01e-3",
+        "output.times=[5e-4]",
+        "output.history_interval=2e-5",
+    ];
+    assert_ok(&shockbed(&tiny_args(&run, &longer)), "run");
+    let read = |p: &Path| std::fs::read_to_string(p).expect("read");
+    let written = read(&run.join("summary.json"));
+    let summary: serde_json::Value = serde_json::from_str(&written).unwrap();
+    assert!(summary["plateau_records"].as_u64() > Some(9), "{summary}");
+    assert!(summary["theta_plateau"].as_f64().is_some(), "{summary}");
+    let restored = ensemble.join("seed-2");
+    std::fs::create_dir_all(&restored).unwrap();
+    for file in ["case.toml", "summary.json"] {
+        std::fs::copy(run.join(file), restored.join(file)).unwrap();
+    }
+
+    let o = shockbed(&["resummarize", ensemble.to_str().unwrap()]);
+    assert_ok(&o, "resummarize");
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        stdout.contains("1 summaries recomputed, 1 without a checkpoint kept"),
+        "{stdout}"
+    );
+    assert_eq!(read(&run.join("summary.json")), written);
+
+    let empty = dir.join("empty");
+    std::fs::create_dir_all(&empty).unwrap();
+    let o = shockbed(&["resummarize", empty.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("no finished cmp-pic run"),
+        "{}",
+        stderr(&o)
+    );
+}

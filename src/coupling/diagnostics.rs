@@ -493,7 +493,10 @@ fn constant_speed(window: &[&Record]) -> bool {
 
 /// Whether `values` hold a level: the means of their first and last thirds within
 /// `tolerance` of the mean of all, or within twice their difference's standard error where
-/// the scatter is larger than that (non-finite values are left out of each mean).
+/// the scatter is larger than that (non-finite values are left out of each mean). The
+/// scatter is the last third's, the level's own: a first third that scatters more than the
+/// level (the transient of a front still forming) is not on it, and its spread must not
+/// widen the test that lets it in.
 fn holds_level(values: &[f64], tolerance: f64) -> bool {
     let third = values.len() / 3;
     let (all, first, last) = (
@@ -501,7 +504,7 @@ fn holds_level(values: &[f64], tolerance: f64) -> bool {
         Statistics::of(&values[..third]),
         Statistics::of(&values[values.len() - third..]),
     );
-    let scatter = 2.0 * first.stderr.hypot(last.stderr);
+    let scatter = 2.0 * last.std * (1.0 / first.n as f64 + 1.0 / last.n as f64).sqrt();
     (first.mean - last.mean).abs() <= (tolerance * all.mean.abs()).max(scatter)
 }
 
@@ -920,5 +923,28 @@ mod tests {
         assert!(!c.plug_settled && c.t_plug.is_nan(), "{c:?}");
         // the last half: 60 records, 48 of them with a plug
         assert_eq!(c.phi_plug.n, 48, "{c:?}");
+    }
+
+    /// θ whose first records are the transient of a front still forming (θ near 1 at the
+    /// tail, as in the full-size 2D runs at Ms 2.04), then a level with a ripple of ±20 %:
+    /// the transient's spread must not let the window start on it. Testing the thirds
+    /// against their own standard errors, the window started at t = 0, on the transient,
+    /// and its mean was 2.0 times the level.
+    #[test]
+    fn a_transient_before_the_plateau_is_not_taken_for_its_scatter() {
+        let level = 0.02;
+        let ripple = [0.004, -0.002, -0.002, 0.003, -0.003];
+        let records = front_at_speed(40.0, |k, _, front| Front {
+            theta_plateau: match k {
+                0 | 1 => 1.0,
+                2 => 0.56,
+                _ => level + ripple[k % 5],
+            },
+            ..front
+        });
+        let s = Steady::of(&records, 1.0, SETTINGS.phi0).unwrap();
+        assert!(s.plateau_settled, "{s:?}");
+        assert!(s.t_plateau > 2.5e-4, "{s:?}");
+        assert!((s.theta_plateau.mean - level).abs() < 0.02 * level, "{s:?}");
     }
 }

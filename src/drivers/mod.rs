@@ -12,6 +12,7 @@ pub mod gas;
 pub mod infiltration;
 pub mod interrupt;
 pub mod results;
+pub mod resummarize;
 pub mod run_loop;
 pub mod sweep;
 

@@ -8,6 +8,7 @@ use std::time::Instant;
 use crate::case::cmp_pic::{CmpPicCase, GasStart};
 use crate::drivers::results::{CmpPicResults, Restart, Seconds, to_map};
 use crate::drivers::{RunContext, RunReport, same_folder};
+use serde_json::{Map, Value};
 
 use super::run_loop::{
     self, Control, Cursor, End, Ending, Finish, History, LANDING, Model, Schedule, Targets,
@@ -282,16 +283,46 @@ impl Context<'_> {
             fronts.row(&row)?;
             out.front_rows.push(row);
         }
-        out.records.push(Record {
-            t,
-            front,
-            parcel_momentum: parcels,
-        });
+        out.records.push(record_now(sim, front));
         out.probe_pressures.push(probes);
         Ok(profile
             .gas_has_reached(front.x_head, self.settings.p0)
             .then_some(front.x_head))
     }
+}
+
+/// The history record of now, with the front measured now.
+fn record_now<const D: usize>(sim: &CoupledSimulation<D>, front: Front) -> Record {
+    Record {
+        t: sim.time(),
+        front,
+        parcel_momentum: sim.dem.parcels.momentum()[0],
+    }
+}
+
+/// The steady-window results of the finished run in `dir`, recomputed from its final
+/// checkpoint with this build's diagnostics (`shockbed resummarize`), and the checkpoint's
+/// time.
+pub fn steady_from_checkpoint(case: &CmpPicCase, dir: &Path) -> Result<(f64, Map<String, Value>)> {
+    match case.column.dimension {
+        2 => steady_from_checkpoint_in::<2>(case, dir),
+        _ => steady_from_checkpoint_in::<3>(case, dir),
+    }
+}
+
+fn steady_from_checkpoint_in<const D: usize>(
+    case: &CmpPicCase,
+    dir: &Path,
+) -> Result<(f64, Map<String, Value>)> {
+    let (sim, mut state) = checkpoint::read::<D>(&dir.join(checkpoint::FILE), case)?;
+    let last = Front::of(&Profile::of(&sim), &front_settings(case, &state.bed));
+    // the run records its last state after the final checkpoint when that is not a record
+    // time (`Observer::finish`)
+    if state.records.last().map(|r| r.t) != Some(sim.time()) {
+        state.records.push(record_now(&sim, last));
+    }
+    let steady = summary::steady(case, &state.bed, &state.records, &last);
+    Ok((sim.time(), to_map(&steady)?))
 }
 
 /// The values of [`HISTORY_BUDGETS`] now.
