@@ -2,7 +2,7 @@
 """The Markdown table of docs/reproduction.md from a campaign's aggregates, and how many of
 each row's members settled and compacted measurably.
 
-Usage: scripts/campaign-table.py CAMPAIGN_DIR
+Usage: scripts/campaign-table.py [--plug] CAMPAIGN_DIR
 
 CAMPAIGN_DIR is a `shockbed sweep --model cmp-pic` folder (its table1.csv and
 members.csv). Each cell is mean ± standard error over the members that have the value,
@@ -12,6 +12,11 @@ counts the members whose front settled, whose plateau settled, and whose compact
 resolved: the jump φ_comp − φ0 (both measured, the run's own geometry) more than twice the
 standard deviation of φ_comp over the steady window. Where it is not, the bed did not
 compact behind a front, and the front's speed, width and spikes measure something else.
+
+With --plug, the second table: per row, φ_comp and φ_plug in the run's own geometry, the
+plug's velocity and its jump checks, T_tail/T0, the plateau the gas's mass balance
+implies (theta_plateau_gas_balance) and θ_plateau against it (the mean over the members
+of each member's θ_plateau / θ_gas_balance − 1, with its standard error).
 Standard library only.
 """
 
@@ -74,12 +79,69 @@ def settled_counts(directory):
     }
 
 
+def signed(mean, error, digits):
+    """mean ± error with a sign on the mean and Unicode minus signs."""
+    text = f"{mean:+.{digits}f}"
+    if not math.isnan(error):
+        text += f" ± {error:.{digits}f}"
+    return text.replace("-", "−")
+
+
+def mean_and_error(values):
+    """Mean and standard error of the finite `values` (NaN where there are none; no error
+    with one)."""
+    finite = [v for v in values if not math.isnan(v)]
+    if not finite:
+        return math.nan, math.nan
+    mean = sum(finite) / len(finite)
+    if len(finite) < 2:
+        return mean, math.nan
+    variance = sum((v - mean) ** 2 for v in finite) / (len(finite) - 1)
+    return mean, math.sqrt(variance / len(finite))
+
+
+def plug_table(directory, rows):
+    """The second table (--plug)."""
+    members = {}
+    for m in rows_of(os.path.join(directory, "members.csv"), keep=("row",)):
+        members.setdefault(m["row"], []).append(m)
+    print(
+        "| row | φ_comp, φ_plug (own) | u_plug m/s | plug kinematics err | plug momentum err "
+        "| T_tail/T0 | θ from the gas's balance | θ against it |"
+    )
+    print("|" + "---|" * 8)
+    for r in rows:
+        n = int(number(r["members"]))
+        ratios = [
+            m["theta_plateau"] / m["theta_plateau_gas_balance"] - 1.0
+            for m in members.get(r["case"], [])
+        ]
+        ratio, error = mean_and_error(ratios)
+        columns = [
+            r["case"],
+            f"{plain(r, 'phi_comp_measured_mean', 4)}, {plain(r, 'phi_plug_mean', 4)}",
+            cell(r, "u_plug", n, 2),
+            cell(r, "check_kinematics_plug.rel_error", n, 3, sign=True).replace("-", "−"),
+            cell(r, "check_momentum_plug.rel_error", n, 3, sign=True).replace("-", "−"),
+            cell(r, "T_tail_over_T0", n, 3),
+            cell(r, "theta_plateau_gas_balance", n, 4),
+            "–" if math.isnan(ratio) else signed(ratio, error, 3 if abs(ratio) < 0.1 else 2),
+        ]
+        print("| " + " | ".join(columns) + " |")
+
+
 def main():
-    if len(sys.argv) != 2:
+    arguments = sys.argv[1:]
+    plug = "--plug" in arguments
+    arguments = [a for a in arguments if a != "--plug"]
+    if len(arguments) != 1:
         sys.exit(__doc__)
-    directory = sys.argv[1]
+    directory = arguments[0]
     with open(os.path.join(directory, "table1.csv")) as f:
         rows = list(csv.DictReader(f))
+    if plug:
+        plug_table(directory, rows)
+        return
     settled = settled_counts(directory)
     print(
         "| row | φ_comp 3D (T1) | u_comp m/s (Eq14 T1 / meas / own) "
