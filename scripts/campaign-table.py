@@ -163,7 +163,7 @@ def main():
             f"{cell(r, 'predictions_measured.V_CF_eq15', n, 1)} / "
             f"{cell(r, 'predictions_own_geometry.V_CF_eq15', n, 1)})",
             cell(r, "w_cf", n, 1, scale=1e3),
-            f"{cell(r, 'theta_plateau', n, 3)} ({plain(r, 'theta_plateau_eq24_iso_table1', 3)} / "
+            f"{cell(r, 'theta_plateau', n, 4)} ({plain(r, 'theta_plateau_eq24_iso_table1', 3)} / "
             f"{plain(r, 'theta_plateau_eq24_noniso_table1', 3)}; "
             f"{plain(r, 'theta_plateau_single_phase', 3)})",
             f"{cell(r, 'P_upstream_steady', n, 2, scale=1e-5)} ({number(r['P_r_table1']) / 1e5:.2f}; "
