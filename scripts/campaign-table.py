@@ -79,6 +79,14 @@ def settled_counts(directory):
     }
 
 
+def print_table(header, lines):
+    """A Markdown table of the `header` cells and each of `lines`."""
+    print("| " + " | ".join(header) + " |")
+    print("|" + "---|" * len(header))
+    for cells in lines:
+        print("| " + " | ".join(cells) + " |")
+
+
 def signed(mean, error, digits):
     """mean ± error with a sign on the mean and Unicode minus signs."""
     text = f"{mean:+.{digits}f}"
@@ -105,11 +113,11 @@ def plug_table(directory, rows):
     members = {}
     for m in rows_of(os.path.join(directory, "members.csv"), keep=("row",)):
         members.setdefault(m["row"], []).append(m)
-    print(
-        "| row | φ_comp, φ_plug (own) | u_plug m/s | plug kinematics err | plug momentum err "
-        "| T_tail/T0 | θ from the gas's balance | θ against it |"
-    )
-    print("|" + "---|" * 8)
+    header = [
+        "row", "φ_comp, φ_plug (own)", "u_plug m/s", "plug kinematics err",
+        "plug momentum err", "T_tail/T0", "θ from the gas's balance", "θ against it",
+    ]
+    lines = []
     for r in rows:
         n = int(number(r["members"]))
         ratios = [
@@ -127,7 +135,8 @@ def plug_table(directory, rows):
             cell(r, "theta_plateau_gas_balance", n, 4),
             "–" if math.isnan(ratio) else signed(ratio, error, 3 if abs(ratio) < 0.1 else 2),
         ]
-        print("| " + " | ".join(columns) + " |")
+        lines.append(columns)
+    print_table(header, lines)
 
 
 def main():
@@ -143,14 +152,14 @@ def main():
         plug_table(directory, rows)
         return
     settled = settled_counts(directory)
-    print(
-        "| row | φ_comp 3D (T1) | u_comp m/s (Eq14 T1 / meas / own) "
-        "| V_CF m/s (Eq15 T1 / meas / own) | w_CF mm "
-        "| θ_plateau (Eq24 iso / non-iso T1; single-phase) | P_up bar (P_r T1; P5) "
-        "| velocity spike | T spike | kinematics err | momentum err "
-        "| steady / plateau settled / compaction resolved |"
-    )
-    print("|" + "---|" * 12)
+    header = [
+        "row", "φ_comp 3D (T1)", "u_comp m/s (Eq14 T1 / meas / own)",
+        "V_CF m/s (Eq15 T1 / meas / own)", "w_CF mm",
+        "θ_plateau (Eq24 iso / non-iso T1; single-phase)", "P_up bar (P_r T1; P5)",
+        "velocity spike", "T spike", "kinematics err", "momentum err",
+        "steady / plateau settled / compaction resolved",
+    ]
+    lines = []
     for r in rows:
         n = int(number(r["members"]))
         columns = [
@@ -174,7 +183,8 @@ def main():
             cell(r, "check_momentum.rel_error", n, 3, sign=True),
             settled.get(r["case"], "– / – / –"),
         ]
-        print("| " + " | ".join(columns) + " |")
+        lines.append(columns)
+    print_table(header, lines)
 
 
 if __name__ == "__main__":
