@@ -25,7 +25,7 @@ import math
 import os
 import sys
 
-from member_files import number, rows_of
+from member_files import mean_and_stderr, number, rows_of
 
 
 def cell(row, key, members, digits, sign=False, scale=1.0):
@@ -95,19 +95,6 @@ def signed(mean, error, digits):
     return text.replace("-", "−")
 
 
-def mean_and_error(values):
-    """Mean and standard error of the finite `values` (NaN where there are none; no error
-    with one)."""
-    finite = [v for v in values if not math.isnan(v)]
-    if not finite:
-        return math.nan, math.nan
-    mean = sum(finite) / len(finite)
-    if len(finite) < 2:
-        return mean, math.nan
-    variance = sum((v - mean) ** 2 for v in finite) / (len(finite) - 1)
-    return mean, math.sqrt(variance / len(finite))
-
-
 def plug_table(directory, rows):
     """The second table (--plug)."""
     members = {}
@@ -123,8 +110,10 @@ def plug_table(directory, rows):
         ratios = [
             m["theta_plateau"] / m["theta_plateau_gas_balance"] - 1.0
             for m in members.get(r["case"], [])
+            if m["theta_plateau_gas_balance"] != 0.0
         ]
-        ratio, error = mean_and_error(ratios)
+        finite = [v for v in ratios if not math.isnan(v)]
+        ratio, error = mean_and_stderr(finite) if finite else (math.nan, math.nan)
         columns = [
             r["case"],
             f"{plain(r, 'phi_comp_measured_mean', 4)}, {plain(r, 'phi_plug_mean', 4)}",

@@ -324,19 +324,21 @@ fn bad_column_and_grid_name_the_key() {
 
 /// `shockbed resummarize DIR`: a finished run's steady-window results recomputed from its
 /// final checkpoint are, byte for byte, the summary the run wrote (here with a plateau
-/// window of more than 9 records to recompute, and a last state that falls between two
-/// records); a finished run without a checkpoint (restored from a campaign's members.csv)
+/// window of more than 9 records to recompute, and an end off the history's grid); a
+/// finished run without a checkpoint (restored from a campaign's members.csv)
 /// is kept as it was, and a folder with no cmp-pic run is refused (exit code 2).
 #[test]
 fn resummarize_recomputes_a_finished_runs_summary_from_its_checkpoint() {
     let dir = scratch("resummarize");
     let ensemble = dir.join("ensemble");
     let run = ensemble.join("seed-1");
+    // the front is fitted from 40 to 280 µs on this column; the run ends at 275 µs, between
+    // two records of the grid, with a front
     let longer = [
         "column.length=0.04",
-        "time.t_end=1.01e-3",
-        "output.times=[5e-4]",
-        "output.history_interval=2e-5",
+        "time.t_end=2.75e-4",
+        "output.times=[1e-4]",
+        "output.history_interval=1e-5",
     ];
     assert_ok(&shockbed(&tiny_args(&run, &longer)), "run");
     let read = |p: &Path| std::fs::read_to_string(p).expect("read");

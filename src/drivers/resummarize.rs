@@ -1,12 +1,12 @@
 //! `shockbed resummarize DIR`: the steady-window results in `summary.json` of finished
 //! cmp-pic runs recomputed from their final checkpoints, after a change to the
 //! diagnostics (docs/physics.md §3.5), without running anything again. DIR holds one run,
-//! an ensemble or a campaign; every run folder below it is rewritten. Only the
+//! an ensemble or a campaign; every run folder below it with a checkpoint is rewritten. Only the
 //! steady-window keys change: what the run was, its budgets and its timings stay.
 
 use std::path::{Path, PathBuf};
 
-use serde_json::Value;
+use serde_json::{Map, Value};
 
 use crate::case::{self, Case, CaseError, Source};
 use crate::error::{Error, Result};
@@ -35,12 +35,12 @@ pub fn resummarize(dir: &Path) -> Result<Outcome> {
     let mut runs = Vec::new();
     run_folders(dir, &mut runs)?;
     let mut outcome = Outcome::default();
-    for run in runs {
+    for (run, summary) in runs {
         if !run.join(checkpoint::FILE).is_file() || !run.join("case.toml").is_file() {
             outcome.without_checkpoint.push(run);
             continue;
         }
-        rewrite(&run)?;
+        rewrite(&run, summary)?;
         outcome.rewritten.push(run);
     }
     if outcome.rewritten.is_empty() && outcome.without_checkpoint.is_empty() {
@@ -55,16 +55,14 @@ pub fn resummarize(dir: &Path) -> Result<Outcome> {
 }
 
 /// The finished cmp-pic run folders in or below `dir` (those with a `summary.json`), in path
-/// order.
-fn run_folders(dir: &Path, runs: &mut Vec<PathBuf>) -> Result<()> {
+/// order, each with its summary.
+fn run_folders(dir: &Path, runs: &mut Vec<(PathBuf, Map<String, Value>)>) -> Result<()> {
     if dir.join("summary.json").is_file() {
+        let summary = read_summary(dir)?;
         // a restored member's summary holds only its numbers, no model
-        let model = summary(dir)?
-            .get("model")
-            .and_then(Value::as_str)
-            .map(str::to_owned);
+        let model = summary.get("model").and_then(Value::as_str);
         if model.is_none_or(|m| m == "cmp-pic") {
-            runs.push(dir.to_path_buf());
+            runs.push((dir.to_path_buf(), summary));
         }
         return Ok(());
     }
@@ -81,7 +79,7 @@ fn run_folders(dir: &Path, runs: &mut Vec<PathBuf>) -> Result<()> {
 }
 
 /// The `summary.json` in `dir` as a JSON object.
-fn summary(dir: &Path) -> Result<serde_json::Map<String, Value>> {
+fn read_summary(dir: &Path) -> Result<Map<String, Value>> {
     let path = dir.join("summary.json");
     let text = std::fs::read_to_string(&path).map_err(|e| Error::io(&path, e))?;
     match serde_json::from_str(&text) {
@@ -94,8 +92,9 @@ fn summary(dir: &Path) -> Result<serde_json::Map<String, Value>> {
     }
 }
 
-/// Recomputes the steady-window keys of the run in `dir` from its final checkpoint.
-fn rewrite(dir: &Path) -> Result<()> {
+/// Recomputes the steady-window keys of `summary`, the run in `dir`'s, from its final
+/// checkpoint, and writes it back.
+fn rewrite(dir: &Path, mut summary: Map<String, Value>) -> Result<()> {
     let path = dir.join("case.toml");
     let case = match case::load(&Source::from_file(&path)?, &[])? {
         Case::CmpPic(case) => case,
@@ -109,8 +108,7 @@ fn rewrite(dir: &Path) -> Result<()> {
         }
     };
     let (t_checkpoint, steady) = cmp_pic::steady_from_checkpoint(&case, dir)?;
-    let mut map = summary(dir)?;
-    let t_final = map.get("t_final").and_then(Value::as_f64);
+    let t_final = summary.get("t_final").and_then(Value::as_f64);
     if t_final != Some(t_checkpoint) {
         return Err(Error::Checkpoint {
             path: dir.join(checkpoint::FILE),
@@ -121,6 +119,6 @@ fn rewrite(dir: &Path) -> Result<()> {
         });
     }
     // the keys keep their places (serde_json's preserve_order)
-    map.extend(steady);
-    output::write_json(&dir.join("summary.json"), &Value::Object(map))
+    summary.extend(steady);
+    output::write_json(&dir.join("summary.json"), &Value::Object(summary))
 }

@@ -283,20 +283,15 @@ impl Context<'_> {
             fronts.row(&row)?;
             out.front_rows.push(row);
         }
-        out.records.push(record_now(sim, front));
+        out.records.push(Record {
+            t,
+            front,
+            parcel_momentum: parcels,
+        });
         out.probe_pressures.push(probes);
         Ok(profile
             .gas_has_reached(front.x_head, self.settings.p0)
             .then_some(front.x_head))
-    }
-}
-
-/// The history record of now, with the front measured now.
-fn record_now<const D: usize>(sim: &CoupledSimulation<D>, front: Front) -> Record {
-    Record {
-        t: sim.time(),
-        front,
-        parcel_momentum: sim.dem.parcels.momentum()[0],
     }
 }
 
@@ -314,13 +309,10 @@ fn steady_from_checkpoint_in<const D: usize>(
     case: &CmpPicCase,
     dir: &Path,
 ) -> Result<(f64, Map<String, Value>)> {
-    let (sim, mut state) = checkpoint::read::<D>(&dir.join(checkpoint::FILE), case)?;
+    // a finished run records its last state before the final checkpoint, so the
+    // checkpoint's records are the whole history
+    let (sim, state) = checkpoint::read::<D>(&dir.join(checkpoint::FILE), case)?;
     let last = Front::of(&Profile::of(&sim), &front_settings(case, &state.bed));
-    // the run records its last state after the final checkpoint when that is not a record
-    // time (`Observer::finish`)
-    if state.records.last().map(|r| r.t) != Some(sim.time()) {
-        state.records.push(record_now(&sim, last));
-    }
     let steady = summary::steady(case, &state.bed, &state.records, &last);
     Ok((sim.time(), to_map(&steady)?))
 }
