@@ -1,8 +1,8 @@
 //! `shockbed resummarize DIR`: the steady-window results in `summary.json` of finished
 //! cmp-pic runs recomputed from their final checkpoints, after a change to the
 //! diagnostics (docs/physics.md §3.5), without running anything again. DIR holds one run,
-//! an ensemble or a campaign; every run folder below it with a checkpoint is rewritten. Only the
-//! steady-window keys change: what the run was, its budgets and its timings stay.
+//! an ensemble or a campaign; every run folder below it with a checkpoint is rewritten.
+//! Only the steady-window keys change: what the run was, its budgets and its timings stay.
 
 use std::path::{Path, PathBuf};
 
